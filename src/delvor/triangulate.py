@@ -1,5 +1,272 @@
-"""delvor.triangulate: the public 2D mesher (placeholder until the kernel lands)."""
+"""delvor.triangulate: quality triangle meshes of 2D domains with holes (Song's Delaunay-Voronoi method).
+
+The pipeline, each step a kernel function (see ``kernel/__init__.py`` for the paper <-> code table):
+
+1. validate the loops (``domain.prepare_domain``);
+2. boundary triangulation: the boundary nodes inserted by logic (3) into a fictitious rectangle, in a
+   biased randomized Hilbert order (``kernel.insert.boundary_triangulation``);
+3. boundary segments recovered by flips, constrained Delaunay restored, exterior and holes removed
+   (``kernel.constrain``);
+4. refinement by the location, spacing and shape tests in the element sweep (``kernel.refine``);
+5. regularization by relaxed barycentric smoothing, each sweep followed by Delaunay flips
+   (``kernel.smooth``, ``kernel.constrain.lawson``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from .domain import prepare_domain
+from .errors import InvalidInput, KernelFailure, TooManyPoints
+from .kernel import topology as st
+from .kernel.constrain import lawson, recover_segments, remove_exterior
+from .kernel.insert import boundary_triangulation
+from .kernel.locate import insertion_order
+from .kernel.refine import RS_INSERTED, RS_REJECT_LOCATION, RS_REJECT_SHAPE, RS_REJECT_SPACING, RS_TESTED
+from .kernel.refine import refine as _refine
+from .kernel.refine import seed_queue
+from .kernel.smooth import smooth_pass
+from .kernel.state import Workspace
+from .mesh2d import Mesh2D
+from .sizing import make_size_field
+
+__all__ = ["triangulate"]
+
+_STATUS = {
+    st.WALK_FAILED: "point location did not terminate",
+    st.CHAIN_FAILED: "the boundary chain of a remeshing block did not close",
+    st.RECOVER_FAILED: "a boundary segment could not be recovered",
+    st.OUTSIDE: "a node fell outside the fictitious rectangle",
+    st.ROTATE_FAILED: "rotation around a node did not close",
+    st.FLIP_FAILED: "the flip loop exceeded its bound",
+    st.DUPLICATE: "a node coincides with an existing node",
+    st.INVALID_STATE: "an inconsistent remeshing block was met",
+}
 
 
-def triangulate(loops, size=None, **options):
-    raise NotImplementedError
+def _fail(status: int, where: str) -> KernelFailure:
+    return KernelFailure(f"{where}: {_STATUS.get(status, f'status {status}')}")
+
+
+def _option(value, name: str, lo: float, hi: float) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InvalidInput(f"option {name} must be a number, got {type(value).__name__}") from None
+    if not (lo <= v <= hi) or math.isnan(v):
+        raise InvalidInput(f"option {name} must be in [{lo}, {hi}], got {value!r}")
+    return v
+
+
+def triangulate(
+    loops: Any,
+    size: float | Callable | None = None,
+    *,
+    min_angle: float = 30.0,
+    size_ratio: float = 1.0,
+    rho_min: int = 4,
+    smooth: bool = True,
+    smooth_iterations: int = 6,
+    relaxation: float = 1.0,
+    max_points: int = 20_000_000,
+    refine: bool = True,
+    debug: bool = False,
+    seed: int = 0,
+) -> Mesh2D:
+    """Mesh a 2D domain given by closed boundary loops with quality triangles.
+
+    Parameters
+    ----------
+    loops
+        A sequence of closed polylines, each an (n, 2) array-like of boundary nodes (last node not
+        repeated): the first is the outer boundary, the others holes; either orientation. A shapely
+        ``Polygon`` is accepted too. The nodes are used as given: they come first in ``mesh.points``, in
+        input order, unmoved, and no node is ever added on a boundary segment.
+    size
+        ``None``: the implicit spacing function (eq. 5) from the boundary spacing. A number: the target
+        edge length. A callable ``f(x, y)`` taking and returning arrays: a size field.
+    min_angle
+        Triangles with a smaller angle (degrees) are refined; 0 disables the shape criterion.
+    size_ratio
+        A triangle is refined when its circumradius exceeds ``size_ratio * h / sqrt(3)`` (an equilateral
+        triangle of side h has R = h / sqrt(3)).
+    rho_min
+        Lower limit of the shape indicator rho = number of triangles meeting at a new node (section 5.3).
+    smooth, smooth_iterations, relaxation
+        Barycentric smoothing (eqs. 9-10): on/off, global sweeps, relaxation factor gamma.
+    max_points
+        Guard: a size that would need more nodes fails fast with :class:`delvor.TooManyPoints`.
+    refine
+        False stops after the boundary triangulation (the constrained Delaunay triangulation of the
+        boundary nodes, no interior node).
+    debug
+        Run the invariant checker after each stage.
+    seed
+        Seed of the randomized insertion order (same input and seed, same mesh, bit for bit).
+    """
+    t_start = time.perf_counter()
+    dom = prepare_domain(loops)
+    min_angle = _option(min_angle, "min_angle", 0.0, 34.0)
+    size_ratio = _option(size_ratio, "size_ratio", 0.5, 100.0)
+    rho_min = int(_option(rho_min, "rho_min", 3, 12))
+    relaxation = _option(relaxation, "relaxation", 0.0, 2.0)
+    smooth_iterations = int(_option(smooth_iterations, "smooth_iterations", 0, 1000))
+    max_points = int(_option(max_points, "max_points", 3, 2**62))
+    nb = len(dom.points)
+    if nb > max_points:
+        raise TooManyPoints(f"the boundary alone has {nb} nodes, more than max_points={max_points}")
+    field = make_size_field(size, dom.bbox)
+    estimate = field.estimate_nodes(dom.area, dom.bbox) if refine else 0.0
+    if nb + estimate > max_points:
+        raise TooManyPoints(
+            f"size {size!r} would need about {int(nb + estimate):,} nodes, more than max_points={max_points:,}"
+        )
+
+    ws = Workspace(nb, nb + 4 + int(1.25 * estimate) + 64)
+    ws.P[:nb] = dom.points
+    walk_limit = 4 * (nb + int(estimate)) + 1000
+    timings = {}
+
+    # 2. boundary triangulation in the fictitious rectangle (section 4)
+    order = insertion_order(dom.points, seed)
+    status, node = boundary_triangulation(*ws.insert_args, nb, order, walk_limit)
+    if status != st.OK:
+        raise _fail(status, f"boundary triangulation, inserting node {node}")
+
+    # 3. recover segments, restore constrained Delaunay, remove the outside
+    EL = np.empty(nb + 16, dtype=np.int64)
+    ER = np.empty(nb + 16, dtype=np.int64)
+    seg = np.ascontiguousarray(dom.segments, dtype=np.int64)
+    status, k, node = recover_segments(ws.P, ws.T, ws.N, ws.C, ws.VT, EL, ER, seg, walk_limit)
+    if status != st.OK:
+        raise _fail(status, f"segment {k} {tuple(seg[k])}" + (f" (node {node} lies on it)" if node >= 0 else ""))
+    _lawson_all(ws, nb)
+    status, kept = remove_exterior(ws.T, ws.N, ws.C, seg, ws.FREE, ws.cnt, ws.VT, ws.STK, nb, walk_limit)
+    if status != st.OK:
+        raise _fail(status, "exterior removal")
+    timings["boundary"] = time.perf_counter() - t_start
+    if debug:
+        _check(ws, dom, delaunay=True, stage="boundary triangulation")
+
+    # node spacings at the boundary nodes: eq. (5) on the boundary triangulation, or the size field
+    live = ws.live_triangles()
+    tri = ws.T[live]
+    if field.implicit:
+        ws.H[:nb] = _min_incident_edge(ws.P, tri, nb)
+    else:
+        ws.H[:nb] = field.at(dom.points)
+
+    # 4. refinement (section 5)
+    if refine:
+        t0 = time.perf_counter()
+        seed_queue(ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]))
+        params = np.array(
+            [size_ratio, math.sin(math.radians(min_angle)) ** 2, rho_min, max_points + 4, walk_limit, 2**-0.5]
+        )
+        while True:
+            status = _refine(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, ws.MARK, ws.BLK, ws.CA, ws.CB, ws.CO, ws.CC,
+                             ws.FREE, ws.NEWT, ws.cnt, ws.Q, ws.INQ, ws.qs, field.G, field.GP, params, ws.RS)
+            if status == st.FULL_POINTS:
+                ws.grow_points()
+            elif status == st.FULL_TRIANGLES:
+                ws.grow_triangles()
+            elif status == st.MAX_POINTS:
+                raise TooManyPoints(f"refinement reached max_points={max_points:,} nodes; use a larger size")
+            elif status != st.OK:
+                raise _fail(status, "refinement")
+            else:
+                break
+        timings["refine"] = time.perf_counter() - t0
+        if debug:
+            _check(ws, dom, delaunay=True, stage="refinement")
+
+    # 5. regularization (section 6), each sweep followed by Delaunay flips
+    if smooth and refine and smooth_iterations > 0:
+        t0 = time.perf_counter()
+        ring = np.empty(256, dtype=np.int64)
+        n_points = int(ws.cnt[0])
+        for _ in range(smooth_iterations):
+            status, moved, max_move = smooth_pass(ws.P, ws.T, ws.N, ws.VT, nb + 4, n_points, relaxation, ring, 256)
+            _lawson_all(ws, nb)
+            if moved == 0:
+                break
+        timings["smooth"] = time.perf_counter() - t0
+        if debug:
+            _check(ws, dom, delaunay=True, stage="smoothing")
+
+    mesh = _compact(ws, dom, field, timings)
+    mesh.info.update(
+        tested=int(ws.RS[RS_TESTED]), inserted=int(ws.RS[RS_INSERTED]),
+        rejected_location=int(ws.RS[RS_REJECT_LOCATION]), rejected_spacing=int(ws.RS[RS_REJECT_SPACING]),
+        rejected_shape=int(ws.RS[RS_REJECT_SHAPE]), size_kind=field.kind,
+    )
+    mesh.info["time"] = time.perf_counter() - t_start
+    return mesh
+
+
+def _lawson_all(ws: Workspace, nb: int) -> None:
+    live = ws.live_triangles()
+    ws.STK[: len(live)] = live
+    ws.INQ[:] = 0
+    status, _ = lawson(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.STK, ws.INQ, len(live), 64 * (len(live) + 16))
+    if status != st.OK:
+        raise _fail(status, "Delaunay flips")
+
+
+def _min_incident_edge(P: np.ndarray, tri: np.ndarray, n: int) -> np.ndarray:
+    """Eq. (5): d_P = min length of the sides meeting at node P (nodes 0..n-1)."""
+    e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+    length = np.hypot(*(P[e[:, 0]] - P[e[:, 1]]).T)
+    d = np.full(P.shape[0], np.inf)
+    np.minimum.at(d, e[:, 0], length)
+    np.minimum.at(d, e[:, 1], length)
+    return d[:n]
+
+
+def _arrays(ws: Workspace):
+    """Live triangles, NEXT and points with dead slots and the four fictitious nodes dropped."""
+    nb = ws.n_fixed
+    n = int(ws.cnt[0])
+    live = ws.live_triangles()
+    tmap = np.full(ws.T.shape[0], -1, dtype=np.int64)
+    tmap[live] = np.arange(len(live))
+    tri = ws.T[live].copy()
+    tri[tri >= nb + 4] -= 4
+    nbr = ws.N[live]
+    nbr = np.where(nbr >= 0, tmap[np.maximum(nbr, 0)], -1)
+    points = np.concatenate([ws.P[:nb], ws.P[nb + 4 : n]])
+    H = np.concatenate([ws.H[:nb], ws.H[nb + 4 : n]])
+    return points, tri, nbr, H
+
+
+def _compact(ws: Workspace, dom, field, timings) -> Mesh2D:
+    """The result value: dead slots and fictitious nodes dropped, KLM and NEXT renumbered."""
+    points, tri, nbr, H = _arrays(ws)
+    if not field.implicit:
+        H = field.at(points)
+    return Mesh2D(
+        points=points,
+        triangles=tri,
+        neighbors=nbr,
+        boundary=dom.segments.astype(np.int64),
+        boundary_loop=dom.segment_loop.astype(np.int64),
+        n_boundary_nodes=ws.n_fixed,
+        node_size=H,
+        info={"timings": timings, "n_holes": len(dom.loop_offsets) - 2, "domain_area": dom.area},
+    )
+
+
+def _check(ws: Workspace, dom, *, delaunay: bool, stage: str) -> None:
+    from .kernel.checks import check_mesh
+
+    points, tri, nbr, _ = _arrays(ws)
+    try:
+        check_mesh(points, tri, nbr, dom.segments, delaunay=delaunay, area=dom.area,
+                   n_holes=len(dom.loop_offsets) - 2)
+    except KernelFailure as exc:
+        raise KernelFailure(f"after {stage}: {exc}") from exc

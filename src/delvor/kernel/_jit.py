@@ -1,6 +1,6 @@
 """The one place where numba options are set.
 
-``jit`` compiles with ``nopython``, ``nogil`` and ``cache=True``. ``fastmath`` is never used: the exact
+``jit`` compiles in nopython mode (``numba.njit``) with ``nogil`` and ``cache=True``. ``fastmath`` is never used: the exact
 predicates rely on strict IEEE-754 rounding, and the rest of the kernel calls them.
 """
 
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numba
 
-_OPTIONS = dict(nopython=True, nogil=True, cache=True, fastmath=False, error_model="numpy")
+_OPTIONS = dict(nogil=True, cache=True, fastmath=False, error_model="numpy")
 
 
 def jit(*args, **kwargs):

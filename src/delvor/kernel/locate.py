@@ -1,0 +1,108 @@
+"""Point location by walking through NEXT, and the spatial (Hilbert) insertion order."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._jit import jit
+from .predicates import orient2d
+from .topology import nxt
+
+
+@jit
+def walk(P, T, N, C, t0, x, y, limit, stop_at_constraint):
+    """Walk from triangle ``t0`` towards the point (x, y) through NEXT.
+
+    Returns ``(t, code)``: ``code`` = 0 when (x, y) lies inside or on triangle ``t``; 1 when the walk left
+    the triangulation (or, with ``stop_at_constraint``, met a constrained side) while leaving ``t``; 2
+    when the step bound ``limit`` was exceeded.
+
+    Notes
+    -----
+    A visibility walk: from the current triangle cross any side that has the point strictly on its right.
+    The side tested first rotates with the step count, which rules out the cycles a fixed order can fall
+    into on a non-Delaunay triangulation. Exact ``orient2d`` makes the result independent of scale.
+    """
+    t = t0
+    for step in range(limit):
+        moved = False
+        for r in range(3):
+            i = (step + r) % 3
+            a = T[t, i]
+            b = T[t, nxt(i)]
+            if orient2d(P[a, 0], P[a, 1], P[b, 0], P[b, 1], x, y) < 0.0:
+                u = N[t, i]
+                if u < 0 or (stop_at_constraint and C[t, i] != 0):
+                    return t, 1
+                t = u
+                moved = True
+                break
+        if not moved:
+            return t, 0
+    return t, 2
+
+
+@jit
+def _hilbert_d(n, x, y):
+    """Index of cell (x, y) on the Hilbert curve filling an n x n grid (n a power of two)."""
+    d = 0
+    s = n >> 1
+    while s > 0:
+        rx = 1 if (x & s) > 0 else 0
+        ry = 1 if (y & s) > 0 else 0
+        d += s * s * ((3 * rx) ^ ry)
+        if ry == 0:
+            if rx == 1:
+                x = s - 1 - x
+                y = s - 1 - y
+            x, y = y, x
+        s >>= 1
+    return d
+
+
+@jit
+def hilbert_keys(P, n):
+    """Hilbert-curve keys (65536 x 65536 grid over the bounding box) of the first ``n`` points."""
+    xmin = P[0, 0]
+    xmax = P[0, 0]
+    ymin = P[0, 1]
+    ymax = P[0, 1]
+    for i in range(n):
+        xmin = min(xmin, P[i, 0])
+        xmax = max(xmax, P[i, 0])
+        ymin = min(ymin, P[i, 1])
+        ymax = max(ymax, P[i, 1])
+    span = max(xmax - xmin, ymax - ymin)
+    if span <= 0.0:
+        span = 1.0
+    g = 65536
+    keys = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        ix = min(g - 1, int((P[i, 0] - xmin) / span * (g - 1)))
+        iy = min(g - 1, int((P[i, 1] - ymin) / span * (g - 1)))
+        keys[i] = _hilbert_d(g, ix, iy)
+    return keys
+
+
+def insertion_order(points: np.ndarray, seed: int = 0) -> np.ndarray:
+    """Biased randomized insertion order (BRIO): rounds of doubling size, each sorted along a Hilbert curve.
+
+    Deterministic for a given ``seed`` (same input, same mesh). Amenta, Choi and Rote (2003).
+    """
+    n = len(points)
+    keys = hilbert_keys(np.ascontiguousarray(points, dtype=np.float64), n)
+    rng = np.random.default_rng(seed)
+    perm = rng.permutation(n)
+    order = []
+    lo = 0
+    size = 64
+    # last round holds about half of the points, the one before a quarter, ...
+    bounds = [n]
+    while bounds[-1] > size:
+        bounds.append(bounds[-1] // 2)
+    bounds = bounds[::-1]
+    for hi in bounds:
+        chunk = perm[lo:hi]
+        order.append(chunk[np.argsort(keys[chunk], kind="stable")])
+        lo = hi
+    return np.concatenate(order) if order else perm

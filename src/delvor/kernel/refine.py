@@ -1,0 +1,231 @@
+"""Refinement: location test (eq. 4), spacing test (eqs. 5-8), shape test (rho) and the element sweep.
+
+The sweep (section 5.5). The paper numbers elements so that every element not yet tested, regenerated
+ones included, has a number >= E_{k+1} = min{numbers in B_{k+1}}; the next location test starts at
+E_{k+1}, and refinement ends when no element from E_{k+1} to the last one is picked. The paper gets
+there by stacking the survivors down after every insertion, which costs O(n) per insertion. Here the
+same order is kept with O(1) bookkeeping: the untested elements sit in a first-in first-out ring
+``Q`` (position in the ring = element number from E_{k+1} on), regenerated elements reuse the removed
+elements' slots and join at the back, and refinement ends when the ring is empty.
+
+Candidate criteria (what a quality mesher adds to the paper's "too big" screening): an element is
+picked when its circumradius exceeds ``size_ratio * D / sqrt(3)`` (D the target spacing at its
+centroid; an equilateral triangle of side D has R = D / sqrt(3)) or when its smallest angle is below
+``min_angle``. A picked element gets the prospective node of eq. (4); it becomes a regular node only if
+it passes the location, spacing and shape tests.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import jit
+from .insert import CNT_POINTS, boundary_chain, chain_is_star, fan, remeshing_block
+from .locate import walk
+from .predicates import orient2d
+from .sizing_kernel import size_at
+from .topology import FULL_POINTS, FULL_TRIANGLES, MAX_POINTS, OK, WALK_FAILED, nxt
+
+# refinement statistics (RS array)
+RS_TESTED = 0
+RS_INSERTED = 1
+RS_REJECT_LOCATION = 2
+RS_REJECT_SPACING = 3
+RS_REJECT_SHAPE = 4
+RS_REJECT_STAR = 5
+RS_SIZE = 8
+
+SQRT2 = math.sqrt(2.0)
+SQRT3 = math.sqrt(3.0)
+
+
+@jit
+def prospective_node(ax, ay, bx, by, cx, cy):
+    """Prospective node of eq. (4): x_j = (1 - w) x_I + w x_C, w = 2 R_I / R_C.
+
+    Returns (x, y, R_C, R_I).
+
+    Notes
+    -----
+    Section 5.1, location test. The circumcentre is taken relative to corner a for accuracy.
+    """
+    bax = bx - ax
+    bay = by - ay
+    cax = cx - ax
+    cay = cy - ay
+    lab = math.sqrt(bax * bax + bay * bay)
+    lbc = math.sqrt((cx - bx) ** 2 + (cy - by) ** 2)
+    lca = math.sqrt(cax * cax + cay * cay)
+    d = 2.0 * (bax * cay - bay * cax)
+    b2 = bax * bax + bay * bay
+    c2 = cax * cax + cay * cay
+    ux = (cay * b2 - bay * c2) / d
+    uy = (bax * c2 - cax * b2) / d
+    rc = math.sqrt(ux * ux + uy * uy)
+    per = lab + lbc + lca
+    area = 0.5 * abs(d) * 0.5
+    ri = 2.0 * area / per
+    # incentre: corners weighted by the opposite side lengths
+    ix = (lbc * ax + lca * bx + lab * cx) / per
+    iy = (lbc * ay + lca * by + lab * cy) / per
+    w = 2.0 * ri / rc  # eq. (4): weighting ratio, 1 for an equilateral triangle
+    if w > 1.0:
+        w = 1.0
+    x = (1.0 - w) * ix + w * (ax + ux)
+    y = (1.0 - w) * iy + w * (ay + uy)
+    return x, y, rc, ri
+
+
+@jit
+def min_angle_sin2(ax, ay, bx, by, cx, cy):
+    """sin^2 of the smallest angle of a triangle (from the shortest side, opposite the smallest angle)."""
+    l0 = (bx - ax) ** 2 + (by - ay) ** 2
+    l1 = (cx - bx) ** 2 + (cy - by) ** 2
+    l2 = (ax - cx) ** 2 + (ay - cy) ** 2
+    d = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    # 2 * area = |d|; sin(angle opposite side s) = |d| / (product of the two other sides)
+    if l0 <= l1 and l0 <= l2:
+        den = l1 * l2
+    elif l1 <= l2:
+        den = l0 * l2
+    else:
+        den = l0 * l1
+    if den == 0.0:
+        return 0.0
+    return d * d / den
+
+
+@jit
+def _push(Q, INQ, qs, t):
+    if INQ[t] != 0:
+        return
+    Q[qs[1]] = t
+    qs[1] += 1
+    if qs[1] == Q.shape[0]:
+        qs[1] = 0
+    qs[2] += 1
+    INQ[t] = 1
+
+
+@jit
+def seed_queue(T, Q, INQ, qs, high):
+    """Put every live element in the ring in element-number order (E_1 = the first element)."""
+    qs[0] = 0
+    qs[1] = 0
+    qs[2] = 0
+    for t in range(INQ.shape[0]):
+        INQ[t] = 0
+    for t in range(high):
+        if T[t, 0] >= 0:
+            _push(Q, INQ, qs, t)
+
+
+@jit
+def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ, qs, G, GP, params, RS):
+    """Refine until the ring of untested elements is empty. Returns a status code.
+
+    ``params``: [size_ratio, sin^2(min_angle), rho_min, max_points, walk_limit, spacing_factor].
+    The spacing factor is 1/sqrt(2) for the paper's eq. (8).
+
+    Notes
+    -----
+    Sections 5.1 (location test, eq. 4), 5.2 (spacing test, eqs. 5-8), 5.3 (shape test, rho lower limit),
+    5.4 (remeshing block and boundary chain) and 5.5 (generation of elements and the element sweep).
+    """
+    size_ratio = params[0]
+    sin2_min = params[1]
+    rho_min = int(params[2])
+    max_points = int(params[3])
+    walk_limit = int(params[4])
+    spacing_factor = params[5]
+    capp = P.shape[0]
+    while qs[2] > 0:
+        t = Q[qs[0]]
+        # pop
+        qs[0] += 1
+        if qs[0] == Q.shape[0]:
+            qs[0] = 0
+        qs[2] -= 1
+        INQ[t] = 0
+        if T[t, 0] < 0:
+            continue
+        RS[RS_TESTED] += 1
+        a, b, c = T[t, 0], T[t, 1], T[t, 2]
+        ax, ay = P[a, 0], P[a, 1]
+        bx, by = P[b, 0], P[b, 1]
+        cx, cy = P[c, 0], P[c, 1]
+        xj, yj, rc, ri = prospective_node(ax, ay, bx, by, cx, cy)
+        gx = (ax + bx + cx) / 3.0
+        gy = (ay + by + cy) / 3.0
+        dc = size_at(G, GP, P, T, H, t, gx, gy)
+        too_big = rc > size_ratio * dc / SQRT3
+        bad_shape = min_angle_sin2(ax, ay, bx, by, cx, cy) < sin2_min
+        if not (too_big or bad_shape):
+            continue
+        # location test: the prospective node must lie in the domain, reached from t without crossing a
+        # boundary segment, and not on a boundary segment
+        tc, code = walk(P, T, N, C, t, xj, yj, walk_limit, True)
+        if code == 2:
+            return WALK_FAILED
+        if code == 1:
+            RS[RS_REJECT_LOCATION] += 1
+            continue
+        on_boundary = False
+        for i in range(3):
+            if C[tc, i] != 0:
+                p = T[tc, i]
+                q = T[tc, nxt(i)]
+                if orient2d(P[p, 0], P[p, 1], P[q, 0], P[q, 1], xj, yj) <= 0.0:
+                    on_boundary = True
+        if on_boundary:
+            RS[RS_REJECT_LOCATION] += 1
+            continue
+        dj_target = size_at(G, GP, P, T, H, tc, xj, yj)  # D_j, eq. (6)
+        nb = remeshing_block(P, T, N, C, MARK, BLK, cnt, tc, xj, yj, BLK.shape[0] - 8)
+        if nb < 0:
+            _push(Q, INQ, qs, t)
+            return FULL_TRIANGLES
+        m = boundary_chain(T, N, C, MARK, BLK, nb, cnt[3], CA, CB, CO, CC)
+        if m < 0:
+            RS[RS_REJECT_STAR] += 1
+            continue
+        # spacing test: d_j = min length of the sides that would join node j (eq. 5), against D_j (eq. 8)
+        dj2 = np.inf
+        for k in range(m):
+            v = CA[k]
+            d2 = (P[v, 0] - xj) ** 2 + (P[v, 1] - yj) ** 2
+            if d2 < dj2:
+                dj2 = d2
+        lim = spacing_factor * dj_target
+        if dj2 < lim * lim:  # eq. (8): d_j >= D_j / sqrt(2)
+            RS[RS_REJECT_SPACING] += 1
+            continue
+        # shape test: rho = n + 2 triangles would meet at node j
+        if m < rho_min:
+            RS[RS_REJECT_SHAPE] += 1
+            continue
+        if not chain_is_star(P, CA, CB, m, xj, yj):
+            RS[RS_REJECT_STAR] += 1
+            continue
+        v = cnt[CNT_POINTS]
+        if v >= max_points:
+            return MAX_POINTS
+        if v >= capp:
+            _push(Q, INQ, qs, t)
+            return FULL_POINTS
+        if cnt[2] + (T.shape[0] - cnt[1]) < m - nb:
+            _push(Q, INQ, qs, t)
+            return FULL_TRIANGLES
+        P[v, 0] = xj
+        P[v, 1] = yj
+        H[v] = dj_target
+        status = fan(P, T, N, C, VT, FREE, cnt, v, BLK, nb, CA, CB, CO, CC, m, NEWT)
+        if status != OK:
+            return status
+        cnt[CNT_POINTS] = v + 1
+        RS[RS_INSERTED] += 1
+        for k in range(m):
+            _push(Q, INQ, qs, NEWT[k])
+    return OK

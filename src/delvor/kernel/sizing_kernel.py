@@ -1,0 +1,62 @@
+"""Size fields inside the kernel: the implicit spacing function (eqs. 5-6) or a sampled background grid.
+
+``G`` is a (ny, nx) grid of target edge lengths over the rectangle starting at (GP[0], GP[1]) with cell
+steps (GP[2], GP[3]); a constant size is a 1 x 1 grid. An empty grid (size 0) selects the implicit
+spacing function: node values ``H`` interpolated with area coordinates (eq. 6).
+"""
+
+from __future__ import annotations
+
+import math
+
+from ._jit import jit
+
+
+@jit
+def grid_size(G, GP, x, y):
+    """Bilinear interpolation of the background grid at (x, y), clamped to the grid."""
+    ny, nx = G.shape
+    if nx == 1 and ny == 1:
+        return G[0, 0]
+    fx = (x - GP[0]) / GP[2] if GP[2] > 0.0 else 0.0
+    fy = (y - GP[1]) / GP[3] if GP[3] > 0.0 else 0.0
+    fx = min(max(fx, 0.0), nx - 1.0)
+    fy = min(max(fy, 0.0), ny - 1.0)
+    i = min(int(math.floor(fx)), nx - 2) if nx > 1 else 0
+    j = min(int(math.floor(fy)), ny - 2) if ny > 1 else 0
+    u = fx - i if nx > 1 else 0.0
+    w = fy - j if ny > 1 else 0.0
+    i1 = i + 1 if nx > 1 else i
+    j1 = j + 1 if ny > 1 else j
+    return (1 - u) * (1 - w) * G[j, i] + u * (1 - w) * G[j, i1] + (1 - u) * w * G[j1, i] + u * w * G[j1, i1]
+
+
+@jit
+def area_coordinates(P, a, b, c, x, y):
+    """Area coordinates L_a, L_b, L_c of (x, y) in the triangle (a, b, c)."""
+    ax, ay = P[a, 0], P[a, 1]
+    bx, by = P[b, 0], P[b, 1]
+    cx, cy = P[c, 0], P[c, 1]
+    det = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    if det == 0.0:
+        return 1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0
+    lb = ((x - ax) * (cy - ay) - (y - ay) * (cx - ax)) / det
+    lc = ((bx - ax) * (y - ay) - (by - ay) * (x - ax)) / det
+    return 1.0 - lb - lc, lb, lc
+
+
+@jit
+def size_at(G, GP, P, T, H, t, x, y):
+    """Target spacing D at (x, y), which lies in triangle ``t``.
+
+    Implicit mode: D = d_k L_k (eq. 6), d_k the node spacings (eq. 5) and L_k the area coordinates,
+    clamped to the range of the three d_k. Explicit mode: the background grid.
+    """
+    if G.shape[0] == 0:
+        a, b, c = T[t, 0], T[t, 1], T[t, 2]
+        la, lb, lc = area_coordinates(P, a, b, c, x, y)
+        d = la * H[a] + lb * H[b] + lc * H[c]  # eq. (6)
+        lo = min(H[a], min(H[b], H[c]))
+        hi = max(H[a], max(H[b], H[c]))
+        return min(max(d, lo), hi)
+    return grid_size(G, GP, x, y)

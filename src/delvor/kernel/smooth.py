@@ -1,0 +1,115 @@
+"""Regularization: barycentric smoothing with relaxation (section 6, eqs. 9-10).
+
+Eq. (9) moves an interior node P to the barycentre of the polygon formed by its triangles P-Delta^i:
+x_P = sum_i (a_i / A) PX^i, with a_i the area and PX^i the area centre of triangle i, A = sum a_i. (The
+printed eq. (9) carries an extra factor 1/N; with the weights a_i / A already summing to one it would
+pull every node towards the origin, so it is read as a typesetting slip.) Eq. (10) relaxes the move:
+x^(m+1) = (1 - gamma) x^(m) + gamma * x_bar. Boundary nodes are fixed. What the paper leaves to "special
+attention" is made a rule: a move is taken only if no triangle around the node inverts (so the node
+cannot leave the domain, convex or not) and the worst shape around the node does not get worse.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ._jit import jit
+from .predicates import orient2d
+from .topology import ROTATE_FAILED, OK, corner_of, prv
+
+
+@jit
+def shape_gamma(ax, ay, bx, by, cx, cy):
+    """gamma = 2 r_in / R = 16 area^2 / (perimeter * product of sides); 1 for an equilateral triangle."""
+    l0 = math.sqrt((bx - ax) ** 2 + (by - ay) ** 2)
+    l1 = math.sqrt((cx - bx) ** 2 + (cy - by) ** 2)
+    l2 = math.sqrt((ax - cx) ** 2 + (ay - cy) ** 2)
+    d = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    den = (l0 + l1 + l2) * l0 * l1 * l2
+    if den == 0.0 or d <= 0.0:
+        return 0.0
+    return 4.0 * d * d / den  # 16 (d/2)^2 / den
+
+
+@jit
+def star(T, N, VT, v, RING, limit):
+    """The triangles around interior node ``v`` in counter-clockwise order, in RING; their count, or -1
+    when ``v`` is on the boundary (the rotation meets -1) or the rotation does not close."""
+    t0 = VT[v]
+    if t0 < 0:
+        return -1
+    t = t0
+    n = 0
+    for _ in range(limit):
+        if n >= RING.shape[0]:
+            return -1
+        RING[n] = t
+        n += 1
+        k = corner_of(T, t, v)
+        t = N[t, prv(k)]
+        if t < 0:
+            return -1
+        if t == t0:
+            return n
+    return -1
+
+
+@jit
+def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, RING, limit):
+    """One sweep of eq. (10) over the interior nodes; returns (status, nodes moved, max move)."""
+    moved = 0
+    max_move = 0.0
+    for v in range(n_fixed, n_points):
+        n = star(T, N, VT, v, RING, limit)
+        if n < 0:
+            if VT[v] >= 0 and n == -1:
+                continue
+            continue
+        x0 = P[v, 0]
+        y0 = P[v, 1]
+        area = 0.0
+        sx = 0.0
+        sy = 0.0
+        worst = 1.0
+        for q in range(n):
+            t = RING[q]
+            a, b, c = T[t, 0], T[t, 1], T[t, 2]
+            ax, ay = P[a, 0], P[a, 1]
+            bx, by = P[b, 0], P[b, 1]
+            cx, cy = P[c, 0], P[c, 1]
+            ai = 0.5 * ((bx - ax) * (cy - ay) - (by - ay) * (cx - ax))  # a_i
+            area += ai
+            sx += ai * (ax + bx + cx) / 3.0  # a_i * PX^i
+            sy += ai * (ay + by + cy) / 3.0
+            g = shape_gamma(ax, ay, bx, by, cx, cy)
+            if g < worst:
+                worst = g
+        if area <= 0.0:
+            continue
+        xb = sx / area  # eq. (9)
+        yb = sy / area
+        xn = (1.0 - relax) * x0 + relax * xb  # eq. (10)
+        yn = (1.0 - relax) * y0 + relax * yb
+        # accept only if no triangle inverts and the worst shape around v does not drop
+        ok = True
+        new_worst = 1.0
+        for q in range(n):
+            t = RING[q]
+            k = corner_of(T, t, v)
+            a = T[t, (k + 1) % 3]
+            b = T[t, (k + 2) % 3]
+            if orient2d(xn, yn, P[a, 0], P[a, 1], P[b, 0], P[b, 1]) <= 0.0:
+                ok = False
+                break
+            g = shape_gamma(xn, yn, P[a, 0], P[a, 1], P[b, 0], P[b, 1])
+            if g < new_worst:
+                new_worst = g
+        if not ok or new_worst < worst:
+            continue
+        d = math.sqrt((xn - x0) ** 2 + (yn - y0) ** 2)
+        if d > max_move:
+            max_move = d
+        P[v, 0] = xn
+        P[v, 1] = yn
+        moved += 1
+    return OK, moved, max_move

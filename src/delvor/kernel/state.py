@@ -1,0 +1,74 @@
+"""The kernel's working arrays with spare capacity, grown geometrically (numpy only, no numba here)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .insert import CNT_SIZE, work_arrays
+from .refine import RS_SIZE
+from .topology import new_state_arrays
+
+
+class Workspace:
+    """Flat arrays for points, KLM, NEXT, constraint flags and the refinement ring, with spare capacity.
+
+    ``n_fixed`` input nodes come first; the four fictitious rectangle nodes follow them.
+    """
+
+    def __init__(self, n_fixed: int, cap_points: int):
+        cap_points = max(cap_points, n_fixed + 8)
+        cap_tri = 2 * cap_points + 16
+        self.n_fixed = n_fixed
+        self.P, self.T, self.N, self.C, self.VT, self.H = new_state_arrays(cap_points, cap_tri)
+        (self.MARK, self.BLK, self.CA, self.CB, self.CO, self.CC, self.FREE, self.NEWT) = work_arrays(cap_tri)
+        self.cnt = np.zeros(CNT_SIZE, dtype=np.int64)
+        self.Q = np.zeros(cap_tri + 1, dtype=np.int64)
+        self.INQ = np.zeros(cap_tri, dtype=np.uint8)
+        self.qs = np.zeros(3, dtype=np.int64)
+        self.RS = np.zeros(RS_SIZE, dtype=np.int64)
+        self.STK = np.zeros(cap_tri + 8, dtype=np.int64)
+
+    @property
+    def insert_args(self):
+        return (self.P, self.T, self.N, self.C, self.VT, self.MARK, self.BLK, self.CA, self.CB, self.CO,
+                self.CC, self.FREE, self.NEWT, self.cnt)
+
+    def grow_points(self) -> None:
+        cap = self.P.shape[0]
+        new = int(cap * 1.6) + 16
+        self.P = _grow(self.P, new)
+        self.VT = _grow(self.VT, new, -1)
+        self.H = _grow(self.H, new)
+
+    def grow_triangles(self) -> None:
+        cap = self.T.shape[0]
+        new = int(cap * 1.6) + 32
+        self.T = _grow(self.T, new, -1)
+        self.N = _grow(self.N, new, -1)
+        self.C = _grow(self.C, new)
+        self.MARK = _grow(self.MARK, new)
+        for name in ("BLK", "CA", "CB", "CO", "NEWT"):
+            setattr(self, name, _grow(getattr(self, name), new + 8))
+        self.CC = _grow(self.CC, new + 8)
+        self.FREE = _grow(self.FREE, new)
+        self.STK = _grow(self.STK, new + 8)
+        # the ring keeps its order: unroll it into the new array
+        head, tail, count = (int(v) for v in self.qs)
+        idx = (head + np.arange(count)) % self.Q.shape[0]
+        Q = np.zeros(new + 1, dtype=np.int64)
+        Q[:count] = self.Q[idx]
+        self.Q = Q
+        self.qs[:] = (0, count, count)
+        self.INQ = _grow(self.INQ, new)
+
+    def live_triangles(self) -> np.ndarray:
+        """Indices of the live triangle slots."""
+        high = int(self.cnt[1])
+        return np.flatnonzero(self.T[:high, 0] >= 0)
+
+
+def _grow(a: np.ndarray, n: int, fill=0) -> np.ndarray:
+    shape = (n,) + a.shape[1:]
+    b = np.full(shape, fill, dtype=a.dtype)
+    b[: a.shape[0]] = a
+    return b

@@ -1,0 +1,182 @@
+"""KLM / NEXT helpers: side numbering, back-links, rotation around a node, edge flips.
+
+Conventions (see ``kernel/__init__.py`` for the picture): ``T[j, k]`` is corner ``k`` of triangle ``j``
+(the paper's KLM(k, j)), counter-clockwise; ``N[j, i]`` is the triangle across side ``i`` of ``j`` (the
+paper's NEXT(i, j)), side ``i`` running from corner ``i`` to corner ``i + 1``; -1 = no neighbour.
+``C[j, i]`` is 1 when side ``i`` of ``j`` is a constrained (input boundary) segment. A dead slot has
+``T[j, 0] == -1``. ``VT[v]`` is some live triangle having node ``v`` as a corner.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._jit import jit
+
+# Status codes shared by the kernel entry points (turned into typed errors by the Python layer).
+OK = 0
+FULL_POINTS = 1  # point arrays need more capacity
+FULL_TRIANGLES = 2  # triangle arrays need more capacity
+MAX_POINTS = 3  # the max_points guard was reached
+WALK_FAILED = 4  # point location did not terminate within its bound
+CHAIN_FAILED = 5  # the boundary chain did not close within its bound
+RECOVER_FAILED = 6  # a boundary segment could not be recovered
+OUTSIDE = 7  # a point lies outside the triangulation
+ROTATE_FAILED = 8  # rotation around a node did not close
+FLIP_FAILED = 9  # flip loop exceeded its bound
+DUPLICATE = 10  # a point coincides with an existing node
+INVALID_STATE = 11  # an inconsistency was detected
+
+
+@jit
+def nxt(i):
+    """Side / corner after ``i`` (i + 1 mod 3)."""
+    return i + 1 if i < 2 else 0
+
+
+@jit
+def prv(i):
+    """Side / corner before ``i`` (i + 2 mod 3)."""
+    return i - 1 if i > 0 else 2
+
+
+@jit
+def side_to(N, t, u):
+    """Index of the side of ``t`` across which ``u`` lies, or -1."""
+    for i in range(3):
+        if N[t, i] == u:
+            return i
+    return -1
+
+
+@jit
+def side_with(T, t, a, b):
+    """Index of the side of ``t`` running from node ``a`` to node ``b``, or -1."""
+    for i in range(3):
+        if T[t, i] == a and T[t, nxt(i)] == b:
+            return i
+    return -1
+
+
+@jit
+def corner_of(T, t, v):
+    """Index of corner ``v`` in triangle ``t``, or -1."""
+    for k in range(3):
+        if T[t, k] == v:
+            return k
+    return -1
+
+
+@jit
+def relink(N, outer, old, new):
+    """Make the side of ``outer`` that faced ``old`` face ``new`` (no-op for ``outer == -1``)."""
+    if outer >= 0:
+        for i in range(3):
+            if N[outer, i] == old:
+                N[outer, i] = new
+                return
+
+
+@jit
+def find_edge(T, N, VT, a, b, limit):
+    """Triangle having the directed side a -> b, searched by rotating around ``a``; -1 if absent.
+
+    Returns (triangle, side) or (-1, -1). ``limit`` bounds the rotation (the node degree bound).
+
+    Notes
+    -----
+    Rotation around a node through NEXT: the counter-clockwise neighbour of ``t`` around corner ``k`` is
+    ``N[t, prv(k)]``; at a boundary (-1) the search turns around and goes clockwise.
+    """
+    t0 = VT[a]
+    if t0 < 0:
+        return -1, -1
+    t = t0
+    # counter-clockwise sweep
+    for _ in range(limit):
+        k = corner_of(T, t, a)
+        if k < 0:
+            return -1, -1
+        if T[t, nxt(k)] == b:
+            return t, k
+        t = N[t, prv(k)]
+        if t == t0:
+            return -1, -1
+        if t < 0:
+            break
+    # clockwise sweep from the start (only reached when the node is on the boundary)
+    t = t0
+    for _ in range(limit):
+        k = corner_of(T, t, a)
+        if k < 0:
+            return -1, -1
+        if T[t, nxt(k)] == b:
+            return t, k
+        t = N[t, k]
+        if t < 0 or t == t0:
+            return -1, -1
+    return -1, -1
+
+
+@jit
+def flip(T, N, C, VT, t, i):
+    """Flip side ``i`` of triangle ``t`` with its neighbour ``u``; returns ``u``.
+
+    Before: t = (p0, p1, p2) with side i = p0 -> p1, u holds p1 -> p0 and apex q.
+    After:  t = (p2, p0, q), u = (q, p1, p2); the new diagonal is p2 - q (side 2 of t, side 2 of u).
+
+    Notes
+    -----
+    The quadrilateral must be strictly convex (checked by the caller). Used by segment recovery and by
+    the Lawson pass that restores the (constrained) Delaunay property.
+    """
+    u = N[t, i]
+    p0 = T[t, i]
+    p1 = T[t, nxt(i)]
+    p2 = T[t, prv(i)]
+    j = side_with(T, u, p1, p0)
+    q = T[u, prv(j)]
+    nt1 = N[t, nxt(i)]  # across p1 -> p2
+    ct1 = C[t, nxt(i)]
+    nt2 = N[t, prv(i)]  # across p2 -> p0
+    ct2 = C[t, prv(i)]
+    nu1 = N[u, nxt(j)]  # across p0 -> q
+    cu1 = C[u, nxt(j)]
+    nu2 = N[u, prv(j)]  # across q -> p1
+    cu2 = C[u, prv(j)]
+    T[t, 0] = p2
+    T[t, 1] = p0
+    T[t, 2] = q
+    N[t, 0] = nt2
+    C[t, 0] = ct2
+    N[t, 1] = nu1
+    C[t, 1] = cu1
+    N[t, 2] = u
+    C[t, 2] = 0
+    T[u, 0] = q
+    T[u, 1] = p1
+    T[u, 2] = p2
+    N[u, 0] = nu2
+    C[u, 0] = cu2
+    N[u, 1] = nt1
+    C[u, 1] = ct1
+    N[u, 2] = t
+    C[u, 2] = 0
+    relink(N, nu1, u, t)
+    relink(N, nt1, t, u)
+    VT[p0] = t
+    VT[p2] = t
+    VT[q] = u
+    VT[p1] = u
+    return u
+
+
+def new_state_arrays(cap_points: int, cap_triangles: int):
+    """Allocate the kernel arrays (points, KLM, NEXT, constraint flags, node->triangle, node sizes)."""
+    P = np.zeros((cap_points, 2), dtype=np.float64)
+    T = np.full((cap_triangles, 3), -1, dtype=np.int64)
+    N = np.full((cap_triangles, 3), -1, dtype=np.int64)
+    C = np.zeros((cap_triangles, 3), dtype=np.uint8)
+    VT = np.full(cap_points, -1, dtype=np.int64)
+    H = np.zeros(cap_points, dtype=np.float64)
+    return P, T, N, C, VT, H

@@ -1,0 +1,103 @@
+"""Size fields: the paper's implicit spacing function, a uniform size, or a user callable f(x, y).
+
+The kernel sees every explicit size field as a background grid of target edge lengths (bilinear
+interpolation; a uniform size is a 1 x 1 grid). ``None`` selects the implicit spacing function of
+eqs. (5)-(6): node spacings from the boundary triangulation, interpolated with area coordinates.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InvalidSize
+
+__all__ = ["SizeField", "make_size_field"]
+
+_GRID_MAX = 256  # cells along the longer side of the bounding box for a callable size
+
+
+@dataclass(frozen=True)
+class SizeField:
+    """A size field in the kernel's form: grid G (ny, nx) over origin/steps GP; empty G = implicit."""
+
+    G: np.ndarray
+    GP: np.ndarray
+    kind: str  # "implicit", "uniform" or "callable"
+
+    @property
+    def implicit(self) -> bool:
+        return self.G.size == 0
+
+    def at(self, xy: np.ndarray) -> np.ndarray:
+        """Size at points (n, 2) (explicit fields only)."""
+        from .kernel.sizing_kernel import grid_size
+
+        xy = np.asarray(xy, dtype=np.float64)
+        return np.array([grid_size(self.G, self.GP, x, y) for x, y in xy]) if len(xy) < 64 else _grid_many(
+            self.G, self.GP, xy
+        )
+
+    def estimate_nodes(self, area: float, bbox) -> float:
+        """Nodes an ideal mesh of equilateral triangles would need: 2 A / (sqrt(3) h^2) integrated."""
+        if self.implicit:
+            return 0.0
+        inv = np.mean(1.0 / self.G**2)
+        return 2.0 * area * inv / math.sqrt(3.0)
+
+
+def _grid_many(G, GP, xy):
+    ny, nx = G.shape
+    if nx == 1 and ny == 1:
+        return np.full(len(xy), G[0, 0])
+    fx = np.clip((xy[:, 0] - GP[0]) / GP[2], 0, nx - 1)
+    fy = np.clip((xy[:, 1] - GP[1]) / GP[3], 0, ny - 1)
+    i = np.minimum(np.floor(fx).astype(np.int64), nx - 2)
+    j = np.minimum(np.floor(fy).astype(np.int64), ny - 2)
+    u = fx - i
+    w = fy - j
+    return (1 - u) * (1 - w) * G[j, i] + u * (1 - w) * G[j, i + 1] + (1 - u) * w * G[j + 1, i] + u * w * G[j + 1, i + 1]
+
+
+def _check_positive(values: np.ndarray, what: str) -> None:
+    bad = ~(np.isfinite(values) & (values > 0))
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        raise InvalidSize(f"{what} must be a positive finite number, got {values.ravel()[k]!r}")
+
+
+def make_size_field(size, bbox) -> SizeField:
+    """Turn the user's ``size`` (None, a number or a callable) into a :class:`SizeField`."""
+    if size is None:
+        return SizeField(np.zeros((0, 0)), np.zeros(4), "implicit")
+    if callable(size):
+        xmin, ymin, xmax, ymax = bbox
+        span = max(xmax - xmin, ymax - ymin)
+        nx = max(2, min(_GRID_MAX, int(math.ceil(_GRID_MAX * (xmax - xmin) / span)) + 1))
+        ny = max(2, min(_GRID_MAX, int(math.ceil(_GRID_MAX * (ymax - ymin) / span)) + 1))
+        xs = np.linspace(xmin, xmax, nx)
+        ys = np.linspace(ymin, ymax, ny)
+        X, Y = np.meshgrid(xs, ys)
+        try:
+            values = np.asarray(size(X.ravel(), Y.ravel()), dtype=np.float64)
+        except Exception as exc:  # the user's function failed: say so, keep the cause
+            raise InvalidSize(f"the size callable raised {type(exc).__name__}: {exc}") from exc
+        if values.ndim == 0:
+            values = np.full(X.size, float(values))
+        if values.shape != (X.size,):
+            raise InvalidSize(f"the size callable must return one value per point, got shape {values.shape}")
+        _check_positive(values, "the size callable's value")
+        GP = np.array([xmin, ymin, (xmax - xmin) / (nx - 1), (ymax - ymin) / (ny - 1)])
+        return SizeField(np.ascontiguousarray(values.reshape(ny, nx)), GP, "callable")
+    if isinstance(size, (bool, np.bool_)):
+        raise InvalidSize("size must be None, a positive number or a callable f(x, y), got a bool")
+    try:
+        h = float(size)
+    except (TypeError, ValueError):
+        raise InvalidSize(
+            f"size must be None, a positive number or a callable f(x, y), got {type(size).__name__}"
+        ) from None
+    _check_positive(np.array([h]), "size")
+    return SizeField(np.array([[h]]), np.zeros(4), "uniform")
