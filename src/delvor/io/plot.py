@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import ExportError
 from ._common import atomic_output, require, tagged
 
-__all__ = ["plot", "screenshot", "plotter", "quality_histogram"]
+__all__ = ["plot", "plotter", "quality_histogram", "screenshot"]
 
 _PALETTE = "tab20"  # categorical: neighbouring face ids get distinct colours
 
