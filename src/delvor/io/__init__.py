@@ -24,7 +24,9 @@ Heavy dependencies (meshio, trimesh, pyvista, h5py) are imported only by the fun
 
 from __future__ import annotations
 
+import contextlib
 import inspect
+import io
 from pathlib import Path
 
 import numpy as np
@@ -174,10 +176,17 @@ def read_meshio(path):
     p = as_path(path)
     if not p.is_file():
         raise MeshFileError(f"no such mesh file: {p}")
+    # meshio prints its own messages and calls sys.exit(1) when no reader accepts a file
+    said = io.StringIO()
     try:
-        return meshio.read(str(p))
-    except Exception as exc:  # noqa: BLE001 - any meshio failure means an unreadable file
-        raise MeshFileError(f"cannot read {p}: {type(exc).__name__}: {exc}") from None
+        with contextlib.redirect_stdout(said), contextlib.redirect_stderr(said):
+            return meshio.read(str(p))
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - any meshio failure means an unreadable file
+        why = f"{type(exc).__name__}: {exc}" if not isinstance(exc, SystemExit) else ""
+        why = (
+            why or " ".join(said.getvalue().split()).removeprefix("Error: ") or "not a mesh file meshio reads"
+        )
+        raise MeshFileError(f"cannot read {p}: {why}") from None
 
 
 def _name_id(name: str, prefixes: tuple[str, ...]) -> tuple[str, int] | None:
