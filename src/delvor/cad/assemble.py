@@ -1,0 +1,477 @@
+"""``delvor.mesh``: the planar faces of a CAD model to one conforming surface mesh.
+
+The pipeline (each step is vectorised over nodes and triangles; the Python loops run over CAD entities):
+
+1. the input (build123d, CadQuery, OCP, a STEP / BREP file) becomes one OCP shape; faces, edges and
+   vertices get OCCT's stable indices (:class:`delvor.cad.occ.ShapeMaps`);
+2. planar faces are selected, the others recorded as skipped; edges far shorter than ``min_size`` are
+   collapsed (their vertices become one node);
+3. each planar face's wires become loops of ``(edge, reversed)`` (:mod:`delvor.cad.faces`);
+4. every edge of a planar face is sized and sampled once (:mod:`delvor.cad.edges`): target size,
+   curvature, local feature size of its faces, grading, matched sizes at vertices;
+5. each face is meshed in its own plane frame by :func:`delvor.triangulate` with the shared boundary nodes
+   and a size field graded from them, and mapped back to 3D;
+6. nodes are numbered vertices first, then edge nodes edge by edge, then face interiors face by face.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+
+from ..errors import CADError, InvalidFace, InvalidInput, InvalidSize, NoPlanarFaces
+from ..surface import SkippedFace, SurfaceMesh
+from . import occ
+from .edges import EdgeSampling, SizingOptions, edge_geometry
+from .faces import face_loops, feature_limits, loop_nodes, mesh_face, where
+
+__all__ = ["mesh", "to_shape", "NonManifold"]
+
+
+class NonManifold(CADError):
+    """An edge is shared by more than two faces (pass ``non_manifold="allow"`` to mesh it anyway)."""
+
+
+# ---------------------------------------------------------------------------------------------------------
+# input
+# ---------------------------------------------------------------------------------------------------------
+
+
+def to_shape(obj) -> tuple[occ.TopoDS_Shape, str]:
+    """``(OCP shape, library)`` of any accepted input; library is ``"build123d"``, ``"cadquery"``,
+    ``"ocp"`` or ``"file"``."""
+    if isinstance(obj, (str, os.PathLike)):
+        return occ.read_shape(obj), "file"
+    if occ.is_topods(obj):
+        occ.check_shape(obj)
+        return obj, "ocp"
+    from . import build123d as b3d
+    from . import cadquery as cq
+
+    lib = None
+    shape = None
+    if cq.is_cadquery(obj):
+        lib, shape = "cadquery", cq.to_topods(obj)
+    elif b3d.is_build123d(obj):
+        lib, shape = "build123d", b3d.to_topods(obj)
+    elif hasattr(obj, "wrapped") and occ.is_topods(obj.wrapped):
+        lib, shape = "ocp", obj.wrapped
+    elif isinstance(obj, (list, tuple)) and obj:
+        parts = [to_shape(o) for o in obj]
+        libs = {p[1] for p in parts}
+        lib = libs.pop() if len(libs) == 1 else "ocp"
+        shape = occ.make_compound([p[0] for p in parts])
+    if shape is None or not occ.is_topods(shape):
+        raise InvalidInput(
+            f"cannot mesh a {type(obj).__module__}.{type(obj).__name__}: expected a build123d or CadQuery "
+            "object, an OCP TopoDS_Shape, or a path to a STEP / BREP file"
+        )
+    occ.check_shape(shape)
+    return shape, lib
+
+
+def _wrapper(lib: str):
+    if lib == "build123d":
+        from .build123d import wrap
+
+        return wrap
+    if lib == "cadquery":
+        from .cadquery import wrap
+
+        return wrap
+    return lambda s: s
+
+
+# ---------------------------------------------------------------------------------------------------------
+# options
+# ---------------------------------------------------------------------------------------------------------
+
+
+def _select(selection, maps: occ.ShapeMaps) -> list[int] | None:
+    """Face indices the user asked for (None = all)."""
+    if selection is None or (isinstance(selection, str) and selection in ("planar", "all")):
+        return None
+    if isinstance(selection, str):
+        raise InvalidInput(f"faces must be 'planar' or a list of face indices / face objects (got {selection!r})")
+    out = []
+    for item in selection if isinstance(selection, (list, tuple, set, range, np.ndarray)) else [selection]:
+        out.append(_face_id(item, maps))
+    return sorted(set(out))
+
+
+def _face_id(item, maps: occ.ShapeMaps) -> int:
+    if isinstance(item, (int, np.integer)):
+        i = int(item)
+        if not 0 <= i < len(maps.faces):
+            raise InvalidInput(f"face index {i} out of range (the shape has {len(maps.faces)} faces)")
+        return i
+    s = item if occ.is_topods(item) else getattr(item, "wrapped", None)
+    if s is None:
+        raise InvalidInput(f"not a face index or face: {item!r}")
+    i = maps.face_index(s)
+    if i < 0:
+        raise InvalidInput("a face given in faces= / sizes= is not a face of the shape")
+    return i
+
+
+def _edge_id(item, maps: occ.ShapeMaps) -> int:
+    if isinstance(item, (int, np.integer)):
+        i = int(item)
+        if not 0 <= i < len(maps.edges):
+            raise InvalidInput(f"edge index {i} out of range (the shape has {len(maps.edges)} edges)")
+        return i
+    s = item if occ.is_topods(item) else getattr(item, "wrapped", None)
+    i = -1 if s is None else maps.edge_index(s)
+    if i < 0:
+        raise InvalidInput("an edge given in sizes= is not an edge of the shape")
+    return i
+
+
+def _sizes(sizes, maps: occ.ShapeMaps) -> tuple[dict[int, float], dict[int, float]]:
+    """``sizes``: ``{"faces": {face: h}, "edges": {edge: h}}`` or ``{key: h}`` with keys ``("face", i)``,
+    ``("edge", i)``, ``"face:i"``, ``"edge:i"`` or CAD face / edge objects of the shape."""
+    face_h: dict[int, float] = {}
+    edge_h: dict[int, float] = {}
+    if not sizes:
+        return face_h, edge_h
+    if not isinstance(sizes, dict):
+        raise InvalidSize("sizes must be a dict (see delvor.mesh)")
+
+    def value(v):
+        try:
+            h = float(v)
+        except (TypeError, ValueError):
+            raise InvalidSize(f"a size in sizes= is not a number: {v!r}") from None
+        if not (np.isfinite(h) and h > 0):
+            raise InvalidSize(f"a size in sizes= is not a positive finite number: {v!r}")
+        return h
+
+    for key, v in sizes.items():
+        if key in ("faces", "edges") and isinstance(v, dict):
+            target = face_h if key == "faces" else edge_h
+            fn = _face_id if key == "faces" else _edge_id
+            for k2, v2 in v.items():
+                target[fn(k2, maps)] = value(v2)
+            continue
+        if isinstance(key, str) and ":" in key:
+            kind, _, idx = key.partition(":")
+            key = (kind.strip(), int(idx))
+        if isinstance(key, tuple) and len(key) == 2 and key[0] in ("face", "edge"):
+            if key[0] == "face":
+                face_h[_face_id(int(key[1]), maps)] = value(v)
+            else:
+                edge_h[_edge_id(int(key[1]), maps)] = value(v)
+            continue
+        s = key if occ.is_topods(key) else getattr(key, "wrapped", None)
+        if s is None:
+            raise InvalidSize(f"unknown key in sizes=: {key!r}")
+        if s.ShapeType() == occ.TopAbs_FACE:
+            face_h[_face_id(s, maps)] = value(v)
+        elif s.ShapeType() == occ.TopAbs_EDGE:
+            edge_h[_edge_id(s, maps)] = value(v)
+        else:
+            raise InvalidSize("sizes= keys must be faces or edges")
+    return face_h, edge_h
+
+
+def _find(parent: np.ndarray, i: int) -> int:
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]
+        i = parent[i]
+    return i
+
+
+# ---------------------------------------------------------------------------------------------------------
+# the pipeline
+# ---------------------------------------------------------------------------------------------------------
+
+
+def mesh(
+    shape,
+    size,
+    *,
+    min_size=None,
+    grading=1.25,
+    curvature=15.0,
+    sizes=None,
+    faces="planar",
+    feature=1.0,
+    non_manifold="error",
+    min_angle=None,
+    smooth=None,
+    max_points=None,
+    **kernel_options,
+) -> SurfaceMesh:
+    """Mesh the planar faces of a CAD model into one conforming surface mesh.
+
+    Parameters
+    ----------
+    shape
+        A build123d object (Part, Solid, Compound, Face, Sketch, ShapeList, a builder), a CadQuery object
+        (Workplane, Shape, Sketch, Assembly), an OCP ``TopoDS_Shape`` or the path of a STEP / BREP file.
+    size : float
+        Target edge length.
+    min_size : float, optional
+        Smallest size the grading, curvature and feature rules may ask for (default ``size / 20``). A CAD edge
+        shorter than that still gives one segment; one shorter than ``min_size / 1000`` is collapsed.
+    grading : float
+        Largest ratio between the lengths of neighbouring segments along an edge, and the growth rate of the
+        size from the boundary into a face (default 1.25).
+    curvature : float, dict or None
+        Refinement of curved edges: degrees of turning per segment (default 15), or
+        ``{"angle": degrees, "deviation": chord deviation}``; None turns it off (a curved edge still gets at
+        least 45 degrees per segment).
+    sizes : dict, optional
+        Per-face and per-edge target sizes: ``{"faces": {face: h}, "edges": {edge: h}}`` or ``{("face", 3): h,
+        "edge:7": h, face_object: h}``. A face's size applies to its interior and, unless an edge has its
+        own, to its edges (an edge takes the smallest size of its faces).
+    faces : "planar" or sequence
+        Which faces to mesh: every planar face, or the given face indices / face objects (non-planar ones
+        among them are skipped and recorded).
+    feature : float
+        Local feature size factor: an edge facing another part of its face's boundary at distance ``d``
+        gets ``h <= feature * d`` (0 turns it off).
+    non_manifold : "error" or "allow"
+        What to do with an edge shared by more than two faces.
+    min_angle, smooth, max_points, **kernel_options
+        Passed to :func:`delvor.triangulate` for every face.
+
+    Returns
+    -------
+    SurfaceMesh
+        Triangles counter-clockwise seen from outside, ``face_ids`` / ``edge_ids`` from ``TopExp.MapShapes``
+        (0-based), one Mesh2D per face in ``face_meshes``.
+    """
+    t_start = time.perf_counter()
+    timings: dict[str, float] = {}
+    topo, lib = to_shape(shape)
+    maps = occ.ShapeMaps(topo)
+    n_faces = len(maps.faces)
+    if n_faces == 0:
+        raise NoPlanarFaces(f"the {occ.SHAPE_KINDS.get(topo.ShapeType(), 'shape')} has no face at all")
+    if non_manifold not in ("error", "allow"):
+        raise InvalidInput(f"non_manifold must be 'error' or 'allow' (got {non_manifold!r})")
+
+    # -- 2. select planar faces ------------------------------------------------------------------------
+    wanted = _select(faces, maps)
+    candidates = range(n_faces) if wanted is None else wanted
+    kinds = {i: occ.surface_type(maps.faces[i]) for i in range(n_faces)}
+    planar = [i for i in candidates if kinds[i] == "plane"]
+    skipped = [SkippedFace(i, f"not planar ({kinds[i]})", kinds[i]) for i in candidates if kinds[i] != "plane"]
+    if not planar:
+        counts: dict[str, int] = {}
+        for i in candidates:
+            counts[kinds[i]] = counts.get(kinds[i], 0) + 1
+        desc = ", ".join(f"{n} {k}" for k, n in sorted(counts.items()))
+        raise NoPlanarFaces(f"no planar face to mesh among {len(list(candidates))} selected faces ({desc})")
+
+    face_h, edge_h = _sizes(sizes, maps)
+    smallest = min([float(size)] + list(face_h.values()) + list(edge_h.values())) if _finite(size) else size
+    opts = SizingOptions.make(size, min_size, grading, curvature, feature)
+    if smallest < opts.min_size:
+        opts = SizingOptions.make(size, smallest, grading, curvature, feature)
+
+    face_edges = {f: maps.face_edges(f) for f in planar}
+    used_edges = sorted({e for f in planar for e in face_edges[f] if not occ.is_degenerated(maps.edges[e])})
+    if non_manifold == "error":
+        for e in used_edges:
+            if len(maps.edge_faces[e]) > 2:
+                g = occ.Curve(maps.edges[e])
+                mid = g.points(np.array([0.5 * (g.u0 + g.u1)]))[0]
+                raise NonManifold(
+                    f"edge {e} at {where(mid)} is shared by {len(maps.edge_faces[e])} faces "
+                    f"{maps.edge_faces[e][:8]}: the model is not a 2-manifold (pass non_manifold='allow' to "
+                    "mesh it anyway)"
+                )
+    timings["topology"] = time.perf_counter() - t_start
+
+    # -- edge geometry and tiny-edge collapse --------------------------------------------------------------
+    t0 = time.perf_counter()
+    nv = len(maps.vertices)
+    vxyz = np.array([occ.vertex_point(v) for v in maps.vertices]).reshape(nv, 3)
+    geoms = {}
+    for e in used_edges:
+        v0, v1 = (int(x) for x in maps.edge_vertices[e])
+        geoms[e] = edge_geometry(e, maps.edges[e], v0, v1, vxyz[v0] if v0 >= 0 else None,
+                                 vxyz[v1] if v1 >= 0 else None)
+    parent = np.arange(nv)
+    collapsed: set[int] = set()
+    for e, g in geoms.items():
+        if g.length < opts.collapse and not g.closed and g.v0 >= 0 and g.v1 >= 0:
+            collapsed.add(e)
+            a, b = _find(parent, g.v0), _find(parent, g.v1)
+            parent[max(a, b)] = min(a, b)
+    vertex_of = np.array([_find(parent, i) for i in range(nv)], dtype=np.int64)
+    for e in collapsed:
+        del geoms[e]
+    for g in geoms.values():
+        if g.v0 >= 0 and g.v1 >= 0 and vertex_of[g.v0] == vertex_of[g.v1]:
+            g.closed = True
+        if g.length <= 0.0:
+            raise InvalidFace(f"edge {g.index} at {where(g.xyz[0])} has zero length")
+    timings["edge_geometry"] = time.perf_counter() - t0
+
+    # -- 3. loops --------------------------------------------------------------------------------------
+    t0 = time.perf_counter()
+    loops = {f: face_loops(f, maps.faces[f], maps, vertex_of, collapsed) for f in planar}
+    timings["loops"] = time.perf_counter() - t0
+
+    # -- 4. sizes and samples --------------------------------------------------------------------------
+    t0 = time.perf_counter()
+    targets = {}
+    for e in geoms:
+        if e in edge_h:
+            targets[e] = edge_h[e]
+        else:
+            targets[e] = min([face_h.get(f, opts.size) for f in maps.edge_faces[e]] or [opts.size])
+    sampling = EdgeSampling(geoms, targets, opts)
+    if opts.feature > 0:
+        for f, fl in loops.items():
+            es = [e for lp in fl.loops for e, _ in lp]
+            reach = max(targets[e] for e in es) if es else opts.size
+            for e, lim in feature_limits(fl, geoms, sampling.grid, vertex_of, opts, reach).items():
+                sampling.limit(e, lim)
+    sampling.finish(vertex_of)
+    timings["edge_sizing"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    reps = sorted({int(vertex_of[v]) for g in geoms.values() for v in (g.v0, g.v1) if v >= 0})
+    vnode = np.full(nv, -1, dtype=np.int64)
+    vnode[reps] = np.arange(len(reps))
+    pts = [vxyz[reps]]
+    hs = [np.array([sampling.vertex_size.get(v, opts.size) for v in reps])]
+    n_next = len(reps)
+    edge_nodes: dict[int, np.ndarray] = {}
+    seg_list, seg_ids = [], []
+    for e in sorted(geoms):
+        g = geoms[e]
+        sk, inner, hk = sampling.sample(e)
+        k = len(inner)
+        inner_ids = np.arange(n_next, n_next + k)
+        n_next += k
+        pts.append(inner)
+        hs.append(hk[1:-1])
+        a = vnode[vertex_of[g.v0]] if g.v0 >= 0 else -1
+        b = vnode[vertex_of[g.v1]] if g.v1 >= 0 else -1
+        if a < 0 or b < 0:  # an edge without vertices (rare): its ends become its own nodes
+            raise InvalidFace(f"edge {e} at {where(g.xyz[0])} has no vertices")
+        nodes = np.concatenate([[a], inner_ids, [b]]).astype(np.int64)
+        edge_nodes[e] = nodes
+        seg_list.append(np.stack([nodes[:-1], nodes[1:]], axis=1))
+        seg_ids.append(np.full(len(nodes) - 1, e, dtype=np.int64))
+    timings["edge_sampling"] = time.perf_counter() - t0
+
+    # -- 5. faces --------------------------------------------------------------------------------------
+    t0 = time.perf_counter()
+    points_so_far = np.concatenate(pts)
+    node_h_so_far = np.concatenate(hs)
+    kopts = dict(kernel_options)
+    for k, v in (("min_angle", min_angle), ("smooth", smooth), ("max_points", max_points)):
+        if v is not None:
+            kopts[k] = v
+    tris, tri_face = [], []
+    face_meshes, face_nodes, frames = {}, {}, {}
+    warnings: list[str] = []
+    kernel_time = 0.0
+    for f in planar:
+        fl = loops[f]
+        rings = [loop_nodes(lp, edge_nodes) for lp in fl.loops]
+        if not rings:
+            skipped.append(SkippedFace(f, "degenerate (no usable wire)", "plane"))
+            continue
+        xy = [fl.frame.to_2d(points_so_far[r]) for r in rings]
+        areas = np.array([_signed_area(p) for p in xy])
+        order = np.argsort(-np.abs(areas), kind="stable")
+        rings = [rings[i] for i in order]
+        if len(rings[0]) < 3 or abs(areas[order[0]]) <= 1e-12 * opts.min_size**2:
+            skipped.append(SkippedFace(f, "degenerate (sliver face, no area at this size)", "plane"))
+            continue
+        kept = []
+        for i, r in enumerate(rings):
+            if i and len(r) < 3:
+                warnings.append(f"face {f}: a hole with fewer than 3 nodes was left out")
+                continue
+            kept.append(r)
+        h_face = face_h.get(f, opts.size)
+        tk = time.perf_counter()
+        try:
+            m = mesh_face(f, fl.frame, kept, points_so_far, node_h_so_far, h_face, opts, kopts)
+        except InvalidFace:
+            perim = sum(float(np.hypot(*(np.roll(p, -1, 0) - p).T).sum()) for p in xy)
+            net = abs(float(np.sum(areas)))
+            if net <= 1e-3 * opts.min_size * perim:
+                skipped.append(SkippedFace(f, "degenerate (sliver face thinner than min_size / 1000)", "plane"))
+                continue
+            raise
+        kernel_time += time.perf_counter() - tk
+        ids = np.concatenate(kept)
+        nb = len(ids)
+        interior = fl.frame.to_3d(m.points[nb:])
+        new_ids = np.arange(n_next, n_next + len(interior))
+        n_next += len(interior)
+        pts.append(interior)
+        hs.append(np.asarray(m.node_size[nb:], dtype=np.float64) if len(m.node_size) == m.n_points else
+                  np.full(len(interior), h_face))
+        l2g = np.concatenate([ids, new_ids]).astype(np.int64)
+        tris.append(l2g[m.triangles])
+        tri_face.append(np.full(m.n_triangles, f, dtype=np.int64))
+        face_meshes[f] = m
+        face_nodes[f] = l2g
+        frames[f] = fl.frame
+    timings["faces"] = time.perf_counter() - t0
+    timings["kernel"] = kernel_time
+    if not face_meshes:
+        raise NoPlanarFaces("every planar face is degenerate at this size (nothing was meshed)")
+
+    points = np.concatenate(pts)
+    triangles = np.concatenate(tris) if tris else np.empty((0, 3), dtype=np.int64)
+    face_ids = np.concatenate(tri_face) if tri_face else np.empty(0, dtype=np.int64)
+    edges = np.concatenate(seg_list) if seg_list else np.empty((0, 2), dtype=np.int64)
+    edge_ids = np.concatenate(seg_ids) if seg_ids else np.empty(0, dtype=np.int64)
+    wrap = _wrapper(lib)
+    timings["total"] = time.perf_counter() - t_start
+    info = dict(
+        library=lib,
+        ocp=occ.ocp_version(),
+        size=opts.size,
+        min_size=opts.min_size,
+        grading=opts.grading,
+        curvature=dict(angle=None if opts.angle is None else float(np.degrees(opts.angle)), deviation=opts.deviation),
+        n_cad_faces=n_faces,
+        n_cad_edges=len(maps.edges),
+        surface_types=kinds,
+        collapsed_edges=sorted(collapsed),
+        warnings=warnings,
+        edge_nodes=edge_nodes,
+        timings=timings,
+    )
+    skipped.sort(key=lambda s: s.face_id)
+    return SurfaceMesh(
+        points=points,
+        triangles=triangles.astype(np.int64),
+        face_ids=face_ids,
+        edges=edges,
+        edge_ids=edge_ids,
+        node_size=np.concatenate(hs),
+        faces={i: wrap(maps.faces[i]) for i in range(n_faces)},
+        cad_edges={e: wrap(maps.edges[e]) for e in used_edges},
+        skipped_faces=tuple(skipped),
+        face_meshes=face_meshes,
+        face_nodes=face_nodes,
+        face_frames={f: fr.as_tuple() for f, fr in frames.items()},
+        info=info,
+    )
+
+
+def _finite(x) -> bool:
+    try:
+        return bool(np.isfinite(float(x)) and float(x) > 0)
+    except (TypeError, ValueError):
+        return False
+
+
+def _signed_area(p: np.ndarray) -> float:
+    x, y = p[:, 0], p[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))

@@ -1,0 +1,327 @@
+"""Graded sampling of CAD edges: each edge once, on its FORWARD orientation, shared by every face on it.
+
+The size along an edge is a function ``h(s)`` of arc length ``s``, built in three steps:
+
+1. *raw*: the edge's target size, lowered on curved parts by the curvature criterion (at most ``angle``
+   radians of turning per segment, at most ``deviation`` between a segment and its arc: for a radius ``R``,
+   ``h <= angle R`` and ``h <= 2 sqrt(deviation (2R - deviation))``) and by the local feature size of the
+   faces using the edge (the distance across the face to an unrelated part of its boundary);
+2. *graded*: ``h(s) <= h(t) + alpha |s - t|`` with ``alpha = ln(grading)``, done as two running minima over
+   a fine grid (forward and backward, so the result does not depend on the edge's direction);
+3. *matched at vertices*: every vertex takes the smallest size that its edges ask for at it (and the length
+   of a short edge ending there); each edge is then capped by the cones ``h_v + alpha s`` from both ends.
+
+Nodes are then placed at equal steps of ``N(s) = integral ds / h`` with ``n = ceil(N(L))`` segments; with
+``h`` ``alpha``-Lipschitz the ratio of neighbouring segment lengths is at most ``exp(alpha) = grading``.
+A curved edge gets at least two segments and at most 45 degrees of turning per segment; a closed edge
+(one vertex, e.g. a full circle) at least three. An edge shorter than ``collapse`` (far below ``min_size``)
+is not sampled: its two vertices become one node.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import CADError, InvalidSize
+from . import occ
+
+__all__ = ["SizingOptions", "EdgeGeometry", "edge_geometry", "grade", "place_nodes", "EdgeSampling"]
+
+#: the largest turning per segment of a curved edge whatever the sizes say (radians)
+MAX_TURNING = math.pi / 4
+
+
+@dataclass(frozen=True)
+class SizingOptions:
+    """The validated sizing options of :func:`delvor.mesh`."""
+
+    size: float
+    min_size: float
+    grading: float
+    angle: float | None  # radians of turning per segment
+    deviation: float | None  # chord deviation (length)
+    collapse: float  # edges shorter than this are collapsed to a point
+    feature: float = 1.0  # h <= feature * (distance across a narrow part of a face)
+
+    @property
+    def alpha(self) -> float:
+        return math.log(self.grading)
+
+    @classmethod
+    def make(cls, size, min_size=None, grading=1.25, curvature=15.0, feature=1.0) -> SizingOptions:
+        size = _positive("size", size)
+        min_size = size / 20.0 if min_size is None else _positive("min_size", min_size)
+        if min_size > size:
+            raise InvalidSize(f"min_size ({min_size}) is larger than size ({size})")
+        grading = float(grading)
+        if not (math.isfinite(grading) and grading > 1.0):
+            raise InvalidSize(f"grading must be a finite number > 1 (got {grading!r})")
+        angle, deviation = _curvature(curvature)
+        return cls(size, min_size, grading, angle, deviation, 1e-3 * min_size, float(feature))
+
+
+def _positive(name, x) -> float:
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        raise InvalidSize(f"{name} must be a positive number (got {x!r})") from None
+    if not (math.isfinite(v) and v > 0):
+        raise InvalidSize(f"{name} must be a positive finite number (got {x!r})")
+    return v
+
+
+def _curvature(c) -> tuple[float | None, float | None]:
+    """``curvature``: degrees of turning per segment (a number), a dict with ``angle`` (degrees) and / or
+    ``deviation`` (chord deviation, a length), or None / False / 0 for no curvature refinement."""
+    if c is None or c is False or (isinstance(c, (int, float)) and c == 0):
+        return None, None
+    if isinstance(c, dict):
+        unknown = set(c) - {"angle", "deviation"}
+        if unknown:
+            raise InvalidSize(f"unknown curvature criteria {sorted(unknown)} (use 'angle' and / or 'deviation')")
+        a = c.get("angle")
+        d = c.get("deviation")
+        return (
+            None if a is None else math.radians(_positive("curvature angle", a)),
+            None if d is None else _positive("curvature deviation", d),
+        )
+    a = _positive("curvature (degrees per segment)", c)
+    if a >= 180:
+        raise InvalidSize(f"curvature angle must be below 180 degrees (got {a})")
+    return math.radians(a), None
+
+
+# ---------------------------------------------------------------------------------------------------------
+# geometry of one edge
+# ---------------------------------------------------------------------------------------------------------
+
+
+@dataclass
+class EdgeGeometry:
+    """One CAD edge on a grid of parameters: arc length, points and curvature (FORWARD orientation)."""
+
+    index: int
+    kind: str
+    length: float
+    closed: bool  # first vertex == last vertex
+    v0: int
+    v1: int
+    s: np.ndarray  # (m,) arc length of the grid points
+    u: np.ndarray  # (m,) curve parameter of the grid points
+    xyz: np.ndarray  # (m, 3) grid points
+    kappa: np.ndarray  # (m,) curvature at the grid points
+    curve: occ.Curve | None = None
+
+    @property
+    def turning(self) -> float:
+        """Total turning angle (integral of curvature over arc length)."""
+        if len(self.s) < 2:
+            return 0.0
+        return float(np.trapezoid(self.kappa, self.s)) if hasattr(np, "trapezoid") else float(
+            np.trapz(self.kappa, self.s)  # numpy < 2
+        )
+
+    def points_at(self, s: np.ndarray) -> np.ndarray:
+        """Points at arc lengths ``s`` (on the curve itself, not on the grid's chords)."""
+        s = np.asarray(s, dtype=np.float64)
+        if self.kind == "line" or self.curve is None:
+            return _interp_rows(s, self.s, self.xyz)
+        if self.kind == "circle":
+            u = np.interp(s, self.s, self.u)  # a circle's parameter is proportional to arc length
+            return self.curve.points(u)
+        # general curves: exact arc length from the nearest grid point below
+        j = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, len(self.s) - 1)
+        u = np.array([self.curve.parameter_at_length(si - self.s[k], self.u[k]) for si, k in zip(s, j)])
+        return self.curve.points(u)
+
+    def approx_points(self, s: np.ndarray) -> np.ndarray:
+        """Points at arc lengths ``s`` interpolated along the grid (chords), for distance estimates."""
+        return _interp_rows(np.asarray(s, dtype=np.float64), self.s, self.xyz)
+
+
+def _interp_rows(x, xp, fp) -> np.ndarray:
+    return np.stack([np.interp(x, xp, fp[:, k]) for k in range(fp.shape[1])], axis=-1)
+
+
+def edge_geometry(index: int, edge, v0: int, v1: int, v0_xyz: np.ndarray, v1_xyz: np.ndarray) -> EdgeGeometry:
+    """Grid, length and curvature of CAD edge ``index`` (any orientation given; the FORWARD one is used)."""
+    curve = occ.Curve(edge)
+    kind = curve.kind
+    u0, u1 = curve.u0, curve.u1
+    closed = v0 == v1 and v0 >= 0
+    if kind == "line":
+        u = np.array([u0, u1])
+        xyz = np.stack([v0_xyz, v1_xyz])
+        length = float(np.linalg.norm(xyz[1] - xyz[0]))
+        if length == 0.0:
+            length = curve.length()
+        return EdgeGeometry(index, kind, length, closed, v0, v1, np.array([0.0, length]), u, xyz, np.zeros(2), curve)
+    if kind == "circle":
+        radius = float(curve.adaptor.Circle().Radius())
+        m = max(3, int(math.ceil(abs(u1 - u0) / (math.pi / 64))) + 1)
+        u = np.linspace(u0, u1, m)
+        s = radius * (u - u0)
+        kappa = np.full(m, 1.0 / radius)
+        xyz = curve.points(u)
+    else:
+        nk = 1
+        try:
+            if kind in ("bspline", "bezier"):
+                nk = max(1, int(curve.adaptor.NbKnots()) - 1) if kind == "bspline" else 4
+        except Exception:  # pragma: no cover - depends on the curve
+            nk = 4
+        m = int(min(2049, max(65, 16 * nk + 1)))
+        u = np.linspace(u0, u1, m)
+        xyz, d1, d2 = curve.derivatives(u)
+        speed = np.linalg.norm(d1, axis=1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            kappa = np.linalg.norm(np.cross(d1, d2), axis=1) / speed**3
+        kappa = np.where(np.isfinite(kappa), kappa, 0.0)
+        ds = np.array([curve.length(a, b) for a, b in zip(u[:-1], u[1:])])
+        s = np.concatenate([[0.0], np.cumsum(ds)])
+    # the grid's end points are the vertices (so shared vertices have one position)
+    if v0 >= 0:
+        xyz[0] = v0_xyz
+    if v1 >= 0:
+        xyz[-1] = v1_xyz
+    length = float(s[-1])
+    return EdgeGeometry(index, kind, length, closed, v0, v1, s, u, xyz, kappa, curve)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# 1D size functions
+# ---------------------------------------------------------------------------------------------------------
+
+
+def grade(s: np.ndarray, h: np.ndarray, alpha: float) -> np.ndarray:
+    """The largest function ``g <= h`` on the grid ``s`` with ``|g(s_i) - g(s_j)| <= alpha |s_i - s_j|``.
+
+    Two running minima: ``g_i = min_j (h_j + alpha |s_i - s_j|)`` split into ``j <= i`` and ``j >= i``.
+    """
+    fwd = np.minimum.accumulate(h - alpha * s) + alpha * s
+    bwd = (np.minimum.accumulate((h + alpha * s)[::-1]))[::-1] - alpha * s
+    return np.minimum(fwd, bwd)
+
+
+def place_nodes(s: np.ndarray, h: np.ndarray, n_min: int = 1) -> np.ndarray:
+    """Arc lengths of the nodes (end points included) at equal steps of ``N(s) = integral ds / h``.
+
+    The count is ``max(n_min, ceil(N(L)))`` segments, so no segment is longer than ``h`` asks for. The
+    placement is symmetric: reversing ``s`` and ``h`` gives the mirrored nodes.
+    """
+    inv = 1.0 / h
+    cum = np.concatenate([[0.0], np.cumsum(0.5 * (inv[1:] + inv[:-1]) * np.diff(s))])
+    total = cum[-1]
+    n = max(int(n_min), int(math.ceil(total * (1.0 - 1e-9))), 1)
+    targets = np.linspace(0.0, total, n + 1)
+    out = np.interp(targets, cum, s)
+    out[0], out[-1] = s[0], s[-1]
+    return out
+
+
+def fine_grid(geom: EdgeGeometry, opts: SizingOptions) -> np.ndarray:
+    """Arc-length grid for the size function of one edge: the geometric grid refined to ``min_size / 4``."""
+    step = 0.25 * opts.min_size
+    m = int(min(8193, max(9, math.ceil(geom.length / step) + 1)))
+    return np.union1d(np.linspace(0.0, geom.length, m), geom.s)
+
+
+def curvature_size(geom: EdgeGeometry, s: np.ndarray, opts: SizingOptions) -> np.ndarray:
+    """The curvature limit on the size along an edge (``inf`` where it is straight)."""
+    h = np.full(len(s), np.inf)
+    if geom.kind == "line":
+        return h
+    kappa = np.interp(s, geom.s, geom.kappa)
+    with np.errstate(divide="ignore"):
+        radius = np.where(kappa > 0, 1.0 / kappa, np.inf)
+    if opts.angle is not None:
+        h = np.minimum(h, opts.angle * radius)
+    if opts.deviation is not None:
+        d = np.minimum(opts.deviation, radius)
+        h = np.minimum(h, 2.0 * np.sqrt(d * (2.0 * radius - d)))
+    return h
+
+
+# ---------------------------------------------------------------------------------------------------------
+# all edges together
+# ---------------------------------------------------------------------------------------------------------
+
+
+class EdgeSampling:
+    """Sizes and nodes of a set of edges, with matched sizes at shared vertices.
+
+    Use: construct, add limits with :meth:`limit` (e.g. local feature size), then :meth:`sample`.
+    """
+
+    def __init__(self, geoms: dict[int, EdgeGeometry], targets: dict[int, float], opts: SizingOptions):
+        self.geoms = geoms
+        self.opts = opts
+        self.targets = targets
+        self.grid: dict[int, np.ndarray] = {}
+        self.h: dict[int, np.ndarray] = {}
+        for e, g in geoms.items():
+            s = fine_grid(g, opts)
+            self.grid[e] = s
+            self.h[e] = np.minimum(targets[e], curvature_size(g, s, opts))
+
+    def limit(self, e: int, h: np.ndarray) -> None:
+        """Lower the size of edge ``e`` on its grid (``h`` has the grid's length)."""
+        self.h[e] = np.minimum(self.h[e], h)
+
+    def finish(self, vertex_merge: np.ndarray | None = None) -> dict[int, np.ndarray]:
+        """Grade every edge, match sizes at vertices, and return the final size on each grid."""
+        alpha = self.opts.alpha
+        hmin = self.opts.min_size
+        graded = {e: grade(self.grid[e], np.maximum(self.h[e], hmin), alpha) for e in self.geoms}
+        # size at each vertex: the smallest asked by its edges there, and the length of a short edge
+        hv: dict[int, float] = {}
+
+        def put(v, value):
+            if v >= 0:
+                hv[v] = min(hv.get(v, np.inf), value)
+
+        for e, g in self.geoms.items():
+            v0, v1 = self._ends(g, vertex_merge)
+            put(v0, graded[e][0])
+            put(v1, graded[e][-1])
+            if not g.closed:
+                put(v0, max(g.length, hmin))
+                put(v1, max(g.length, hmin))
+        out = {}
+        for e, g in self.geoms.items():
+            s = self.grid[e]
+            v0, v1 = self._ends(g, vertex_merge)
+            h = graded[e]
+            if v0 >= 0:
+                h = np.minimum(h, hv[v0] + alpha * s)
+            if v1 >= 0:
+                h = np.minimum(h, hv[v1] + alpha * (g.length - s))
+            out[e] = h
+        self.final = out
+        self.vertex_size = hv
+        return out
+
+    @staticmethod
+    def _ends(g: EdgeGeometry, merge) -> tuple[int, int]:
+        if merge is None:
+            return g.v0, g.v1
+        return (int(merge[g.v0]) if g.v0 >= 0 else -1, int(merge[g.v1]) if g.v1 >= 0 else -1)
+
+    def sample(self, e: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Nodes of edge ``e``: arc lengths (ends included), interior points (n - 1, 3), sizes at nodes."""
+        g = self.geoms[e]
+        s = self.grid[e]
+        h = self.final[e]
+        n_min = 1
+        if g.kind != "line":
+            n_min = max(2, int(math.ceil(g.turning / MAX_TURNING - 1e-9)))
+        if g.closed:
+            n_min = max(n_min, 3)
+        sk = place_nodes(s, h, n_min)
+        inner = g.points_at(sk[1:-1]) if len(sk) > 2 else np.empty((0, 3))
+        if not np.all(np.isfinite(inner)):
+            raise CADError(f"edge {e}: the curve gave non-finite points")
+        return sk, inner, np.interp(sk, s, h)

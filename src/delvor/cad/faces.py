@@ -1,0 +1,282 @@
+"""Planar faces: their wires as loops of shared edges, in the face's own plane frame, meshed in 2D.
+
+A face's boundary is a list of loops; a loop is a list of ``(edge id, reversed)`` in traversal order,
+built from the wire's edge order (``BRepTools_WireExplorer``) and the edges' vertex ids alone, so the
+OCCT orientation flags of the wire's edges are never trusted for connectivity. The loop's direction does
+not matter to :func:`delvor.triangulate` (it accepts either); what matters is the frame: its z axis is
+the face's outward normal (see :func:`delvor.cad.occ.face_frame`), so the kernel's counter-clockwise
+triangles face outwards in 3D.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import (
+    CADError,
+    DuplicateNodes,
+    InvalidFace,
+    InvalidGeometry,
+    InvalidInput,
+    KernelFailure,
+    MeshError,
+    SelfIntersection,
+    TooManyPoints,
+)
+from . import occ
+from .edges import EdgeGeometry, SizingOptions
+
+__all__ = ["FaceLoops", "face_loops", "feature_limits", "loop_nodes", "cone_size", "mesh_face", "where"]
+
+
+def where(xyz) -> str:
+    p = np.asarray(xyz, dtype=np.float64)
+    return "(" + ", ".join(f"{c:.6g}" for c in p) + ")"
+
+
+@dataclass
+class FaceLoops:
+    """The boundary of one planar face: its frame and its loops of ``(edge id, reversed)``."""
+
+    index: int
+    frame: occ.FaceFrame
+    loops: list[list[tuple[int, bool]]]
+    dropped: list[int]  # edges left out (collapsed or degenerated)
+
+
+def face_loops(index: int, face, maps: occ.ShapeMaps, vertex_of: np.ndarray, collapsed: set[int]) -> FaceLoops:
+    """Loops of face ``index``; ``vertex_of`` maps a vertex id to its node (merged vertices share one).
+
+    Raises :class:`delvor.InvalidFace` when a wire does not close.
+    """
+    frame = occ.face_frame(face)
+    loops: list[list[tuple[int, bool]]] = []
+    dropped: list[int] = []
+    for w, wire in enumerate(occ.wires_of(face)):
+        ids = []
+        for edge in occ.wire_edges(wire, face):
+            e = maps.edge_index(edge)
+            if e < 0:  # pragma: no cover - an edge of the face is always in the shape's map
+                raise InvalidFace(f"face {index}: an edge of wire {w} is not in the shape")
+            if e in collapsed or occ.is_degenerated(maps.edges[e]):
+                dropped.append(e)
+                continue
+            ids.append(e)
+        if not ids:
+            continue
+        ends = [(int(vertex_of[maps.edge_vertices[e, 0]]), int(vertex_of[maps.edge_vertices[e, 1]])) for e in ids]
+        loop = _chain(ids, ends)
+        if loop is None:
+            pos = where(occ.vertex_point(maps.vertices[maps.edge_vertices[ids[0], 0]]))
+            raise InvalidFace(
+                f"face {index}: wire {w} is open (its edges {ids[:12]} do not close a loop; first edge at {pos})"
+            )
+        loops.append(loop)
+    return FaceLoops(index, frame, loops, dropped)
+
+
+def _chain(ids: list[int], ends: list[tuple[int, int]]) -> list[tuple[int, bool]] | None:
+    """Order and orient edges into one closed loop; None if they do not close.
+
+    Tries the given order first (the wire explorer's); if that fails, walks the vertex graph.
+    """
+    n = len(ids)
+    if n == 1:
+        a, b = ends[0]
+        return [(ids[0], False)] if a == b else None
+    # the given order: the first edge's direction is the one that meets the second edge
+    for first_rev in (False, True):
+        a, b = ends[0]
+        start, cur = (b, a) if first_rev else (a, b)
+        out = [(ids[0], first_rev)]
+        ok = True
+        for k in range(1, n):
+            a, b = ends[k]
+            if a == cur:
+                out.append((ids[k], False))
+                cur = b
+            elif b == cur:
+                out.append((ids[k], True))
+                cur = a
+            else:
+                ok = False
+                break
+        if ok and cur == start:
+            return out
+    # a graph walk (for wires whose edges come out of order)
+    unused = set(range(1, n))
+    a, b = ends[0]
+    start, cur = a, b
+    out = [(ids[0], False)]
+    while unused:
+        nxt = next((j for j in unused if cur in ends[j]), None)
+        if nxt is None:
+            return None
+        unused.discard(nxt)
+        a, b = ends[nxt]
+        rev = a != cur
+        out.append((ids[nxt], rev))
+        cur = a if rev else b
+    return out if cur == start else None
+
+
+def loop_nodes(loop: list[tuple[int, bool]], edge_nodes: dict[int, np.ndarray]) -> np.ndarray:
+    """Global node ids around one loop (the closing node not repeated)."""
+    parts = []
+    for e, rev in loop:
+        nodes = edge_nodes[e]
+        parts.append((nodes[::-1] if rev else nodes)[:-1])
+    return np.concatenate(parts)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# local feature size: the distance across a face to an unrelated part of its boundary
+# ---------------------------------------------------------------------------------------------------------
+
+
+def feature_limits(
+    fl: FaceLoops,
+    geoms: dict[int, EdgeGeometry],
+    grids: dict[int, np.ndarray],
+    vertex_of: np.ndarray,
+    opts: SizingOptions,
+    reach: float,
+) -> dict[int, np.ndarray]:
+    """Size limits on the edges of one face from narrow parts of the face (slots, thin strips, holes close
+    to the boundary): ``h <= feature * d``, where ``d`` is the distance from a boundary point, into the face
+    (within 60 degrees of the inward normal), to a boundary point of an edge that shares no vertex with it,
+    which itself faces back. Only distances below ``reach`` (the largest size in play) are looked at.
+    Returns ``{edge id: limit on the edge's grid}`` for the edges that got one.
+    """
+    step = max(opts.min_size, 0.125 * reach)
+    recs = []  # per oriented edge: id, grid positions, 2D points, inward normals, vertex set
+    for li, loop in enumerate(fl.loops):
+        for e, rev in loop:
+            g = geoms[e]
+            m = int(min(4097, max(3, np.ceil(g.length / step) + 1)))
+            s = np.linspace(0.0, g.length, m)
+            p = fl.frame.to_2d(g.approx_points(s))
+            recs.append([e, s, p, rev, li])
+    if len(recs) < 2:
+        return {}
+    # interior on the left of each loop: outer loop counter-clockwise, holes clockwise
+    areas = {}
+    for li in range(len(fl.loops)):
+        ring = np.concatenate([(r[2][::-1] if r[3] else r[2]) for r in recs if r[4] == li])
+        x, y = ring[:, 0], ring[:, 1]
+        areas[li] = 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+    outer = max(areas, key=lambda k: abs(areas[k]))
+    items = []
+    for e, s, p, rev, li in recs:
+        t = np.gradient(p, axis=0)
+        if rev:
+            t = -t
+        left = (areas[li] > 0) if li == outer else (areas[li] < 0)
+        nrm = np.stack([-t[:, 1], t[:, 0]], axis=1) * (1.0 if left else -1.0)
+        nrm /= np.maximum(np.linalg.norm(nrm, axis=1), 1e-300)[:, None]
+        g = geoms[e]
+        verts = {int(vertex_of[v]) for v in (g.v0, g.v1) if v >= 0}
+        items.append((e, s, p, nrm, verts))
+    lo = np.array([it[2].min(axis=0) for it in items])
+    hi = np.array([it[2].max(axis=0) for it in items])
+    # pairs of edges whose boxes are within reach
+    gap = np.maximum(0.0, np.maximum(lo[:, None, :] - hi[None, :, :], lo[None, :, :] - hi[:, None, :]))
+    close = np.hypot(gap[..., 0], gap[..., 1]) < reach
+    out: dict[int, np.ndarray] = {}
+    for i, (e, s, p, nrm, verts) in enumerate(items):
+        best = np.full(len(s), np.inf)
+        for j in np.flatnonzero(close[i]):
+            if j == i:
+                continue
+            e2, _, q, nq, verts2 = items[j]
+            if e2 == e or (verts & verts2):
+                continue
+            d = q[None, :, :] - p[:, None, :]  # (np, nq, 2)
+            dist = np.hypot(d[..., 0], d[..., 1])
+            into = np.einsum("ijk,ik->ij", d, nrm) >= 0.5 * dist
+            back = np.einsum("ijk,jk->ij", -d, nq) >= 0.0
+            dist = np.where(into & back, dist, np.inf)
+            best = np.minimum(best, dist.min(axis=1))
+        if np.isfinite(best).any():
+            lim = opts.feature * best
+            lim = np.where(np.isfinite(lim), lim, np.inf)
+            grid = grids[e]
+            # the limit on the edge's fine grid; inf stays inf
+            finite = np.isfinite(lim)
+            vals = np.interp(grid, s, np.where(finite, lim, 1e300))
+            vals[vals > 1e299] = np.inf
+            out[e] = np.minimum(out.get(e, np.inf), vals)
+    return out
+
+
+# ---------------------------------------------------------------------------------------------------------
+# the 2D size field of a face and the call into the kernel
+# ---------------------------------------------------------------------------------------------------------
+
+
+def cone_size(bxy: np.ndarray, bh: np.ndarray, h_face: float, alpha: float, h_min: float):
+    """``f(x, y) = max(h_min, min(h_face, min_i (bh_i + alpha |(x, y) - bxy_i|)))``: the face's target,
+    graded from the sizes at its boundary nodes with slope ``alpha = ln(grading)``."""
+    active = bh < h_face
+    B = np.ascontiguousarray(bxy[active])
+    H = np.ascontiguousarray(bh[active])
+    chunk = 4_000_000
+
+    def size(x, y):
+        x = np.asarray(x, dtype=np.float64)
+        y = np.asarray(y, dtype=np.float64)
+        shape = np.broadcast(x, y).shape
+        px = np.broadcast_to(x, shape).ravel()
+        py = np.broadcast_to(y, shape).ravel()
+        out = np.full(px.shape, h_face)
+        if len(H):
+            nq = max(1, chunk // len(H))
+            for k in range(0, len(px), nq):
+                dx = px[k : k + nq, None] - B[None, :, 0]
+                dy = py[k : k + nq, None] - B[None, :, 1]
+                np.minimum(out[k : k + nq], (H[None, :] + alpha * np.hypot(dx, dy)).min(axis=1), out=out[k : k + nq])
+        np.maximum(out, h_min, out=out)
+        return out.reshape(shape)
+
+    return size
+
+
+def mesh_face(index: int, frame: occ.FaceFrame, loops: list[np.ndarray], points3: np.ndarray, node_h: np.ndarray,
+              h_face: float, opts: SizingOptions, kernel_options: dict):
+    """Mesh one planar face. ``loops`` are global node ids (outer loop first); returns the Mesh2D whose first
+    ``sum(len(loop))`` points are those nodes in that order."""
+    from ..triangulate import triangulate
+
+    ids = np.concatenate(loops)
+    xy = frame.to_2d(points3[ids])
+    # the size at a boundary node: the mean of its two segments (what the kernel has to match there)
+    hb = np.empty(len(ids))
+    loops2d = []
+    k = 0
+    for lp in loops:
+        p = xy[k : k + len(lp)]
+        seg = np.hypot(*(np.roll(p, -1, axis=0) - p).T)
+        hb[k : k + len(lp)] = 0.5 * (seg + np.roll(seg, 1))
+        loops2d.append(p)
+        k += len(lp)
+    size = cone_size(xy, hb, h_face, opts.alpha, opts.min_size)
+    pos = where(points3[ids].mean(axis=0))
+    try:
+        m = triangulate(loops2d, size, **kernel_options)
+    except (SelfIntersection, DuplicateNodes) as exc:
+        raise InvalidFace(f"face {index} at {pos}: its wires intersect themselves or each other ({exc})") from exc
+    except (InvalidGeometry, InvalidInput) as exc:
+        raise InvalidFace(f"face {index} at {pos}: unusable boundary ({exc})") from exc
+    except (TooManyPoints, KernelFailure) as exc:
+        raise type(exc)(f"face {index} at {pos}: {exc}") from exc
+    except MeshError as exc:  # pragma: no cover - any other kernel error, with the face named
+        raise CADError(f"face {index} at {pos}: {exc}") from exc
+    scale = float(np.ptp(xy, axis=0).max()) or 1.0
+    if m.n_boundary_nodes != len(ids) or not np.allclose(m.points[: len(ids)], xy, rtol=0.0, atol=1e-9 * scale):
+        raise KernelFailure(
+            f"face {index} at {pos}: the 2D mesher changed the boundary nodes "
+            f"({len(ids)} given, {m.n_boundary_nodes} returned); the face would not conform to its neighbours"
+        )
+    return m
