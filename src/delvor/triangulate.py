@@ -49,6 +49,9 @@ _STATUS = {
 }
 
 
+_PLACEMENTS = {"eq4": 0, "frontal": 1, "auto": 2}
+
+
 def _fail(status: int, where: str) -> KernelFailure:
     return KernelFailure(f"{where}: {_STATUS.get(status, f'status {status}')}")
 
@@ -69,10 +72,13 @@ def triangulate(
     *,
     min_angle: float = 30.0,
     size_ratio: float = 1.0,
-    rho_min: int = 4,
+    rho_min: int = 5,
+    spacing_factor: float = 2**-0.5,
+    shape_spacing_factor: float = 0.5,
+    placement: str = "auto",
     smooth: bool = True,
-    smooth_iterations: int = 6,
-    relaxation: float = 1.0,
+    smooth_iterations: int = 4,
+    relaxation: float = 0.7,
     max_points: int = 20_000_000,
     refine: bool = True,
     debug: bool = False,
@@ -97,6 +103,18 @@ def triangulate(
         triangle of side h has R = h / sqrt(3)).
     rho_min
         Lower limit of the shape indicator rho = number of triangles meeting at a new node (section 5.3).
+    placement
+        Where a picked element's prospective node goes: ``"eq4"``, the paper's weighted average of
+        incentre and circumcentre (eq. 4); ``"frontal"``, on the perpendicular bisector of the element's
+        shortest side at the distance that makes the new triangle there equilateral of the target size
+        (never beyond the circumcentre); ``"auto"`` (default), frontal for elements picked for their size
+        and eq. (4) for those picked for their shape.
+    spacing_factor
+        Spacing test: a prospective node j is accepted when d_j >= spacing_factor * D_j; the paper's
+        eq. (8) uses 1 / sqrt(2).
+    shape_spacing_factor
+        The spacing factor for elements refined only for their shape (a smaller factor lets a bad element
+        be split next to a close node).
     smooth, smooth_iterations, relaxation
         Barycentric smoothing (eqs. 9-10): on/off, global sweeps, relaxation factor gamma.
     max_points
@@ -114,6 +132,10 @@ def triangulate(
     min_angle = _option(min_angle, "min_angle", 0.0, 34.0)
     size_ratio = _option(size_ratio, "size_ratio", 0.5, 100.0)
     rho_min = int(_option(rho_min, "rho_min", 3, 12))
+    if placement not in _PLACEMENTS:
+        raise InvalidInput(f"option placement must be one of {sorted(_PLACEMENTS)}, got {placement!r}")
+    spacing_factor = _option(spacing_factor, "spacing_factor", 0.3, 1.0)
+    shape_spacing_factor = _option(shape_spacing_factor, "shape_spacing_factor", 0.1, 1.0)
     relaxation = _option(relaxation, "relaxation", 0.0, 2.0)
     smooth_iterations = int(_option(smooth_iterations, "smooth_iterations", 0, 1000))
     max_points = int(_option(max_points, "max_points", 3, 2**62))
@@ -127,6 +149,7 @@ def triangulate(
             f"size {size!r} would need about {int(nb + estimate):,} nodes, more than max_points={max_points:,}"
         )
 
+    sin2_min = math.sin(math.radians(min_angle)) ** 2
     ws = Workspace(nb, nb + 4 + int(1.25 * estimate) + 64)
     ws.P[:nb] = dom.points
     walk_limit = 4 * (nb + int(estimate)) + 1000
@@ -166,21 +189,14 @@ def triangulate(
         t0 = time.perf_counter()
         seed_queue(ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]))
         params = np.array(
-            [size_ratio, math.sin(math.radians(min_angle)) ** 2, rho_min, max_points + 4, walk_limit, 2**-0.5]
+            [size_ratio, sin2_min, rho_min, max_points + 4, walk_limit, spacing_factor,
+             _PLACEMENTS[placement], shape_spacing_factor, 0.0]
         )
-        while True:
-            status = _refine(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, ws.MARK, ws.BLK, ws.CA, ws.CB, ws.CO, ws.CC,
-                             ws.FREE, ws.NEWT, ws.cnt, ws.Q, ws.INQ, ws.qs, field.G, field.GP, params, ws.RS)
-            if status == st.FULL_POINTS:
-                ws.grow_points()
-            elif status == st.FULL_TRIANGLES:
-                ws.grow_triangles()
-            elif status == st.MAX_POINTS:
-                raise TooManyPoints(f"refinement reached max_points={max_points:,} nodes; use a larger size")
-            elif status != st.OK:
-                raise _fail(status, "refinement")
-            else:
-                break
+        for repair in (0.0, 1.0):
+            params[8] = repair
+            if repair:
+                seed_queue(ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]))
+            _run_refine(ws, field, params, max_points)
         timings["refine"] = time.perf_counter() - t0
         if debug:
             _check(ws, dom, delaunay=True, stage="refinement")
@@ -191,7 +207,7 @@ def triangulate(
         ring = np.empty(256, dtype=np.int64)
         n_points = int(ws.cnt[0])
         for _ in range(smooth_iterations):
-            status, moved, max_move = smooth_pass(ws.P, ws.T, ws.N, ws.VT, nb + 4, n_points, relaxation, ring, 256)
+            status, moved, max_move = smooth_pass(ws.P, ws.T, ws.N, ws.VT, nb + 4, n_points, relaxation, sin2_min, ring, 256)
             _lawson_all(ws, nb)
             if moved == 0:
                 break
@@ -207,6 +223,23 @@ def triangulate(
     )
     mesh.info["time"] = time.perf_counter() - t_start
     return mesh
+
+
+def _run_refine(ws: Workspace, field, params: np.ndarray, max_points: int) -> None:
+    """Run the refinement sweep, growing the arrays whenever the kernel asks for room."""
+    while True:
+        status = _refine(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, ws.MARK, ws.BLK, ws.CA, ws.CB, ws.CO, ws.CC,
+                         ws.FREE, ws.NEWT, ws.cnt, ws.Q, ws.INQ, ws.qs, field.G, field.GP, params, ws.RS)
+        if status == st.FULL_POINTS:
+            ws.grow_points()
+        elif status == st.FULL_TRIANGLES:
+            ws.grow_triangles()
+        elif status == st.MAX_POINTS:
+            raise TooManyPoints(f"refinement reached max_points={max_points:,} nodes; use a larger size")
+        elif status != st.OK:
+            raise _fail(status, "refinement")
+        else:
+            return
 
 
 def _lawson_all(ws: Workspace, nb: int) -> None:

@@ -164,14 +164,27 @@ def recover_segments(P, T, N, C, VT, EL, ER, SEG, limit):
 
 @jit
 def is_locally_delaunay(P, T, N, t, i):
-    """True when side ``i`` of ``t`` passes the empty-circle test against the apex of its neighbour."""
+    """True when side ``i`` of ``t`` passes the empty-circle test against the apex of its neighbour.
+
+    A side whose quadrilateral is not strictly convex counts as Delaunay (it cannot be flipped; with
+    exact predicates a failing side always has a convex quadrilateral, this is a guard).
+    """
     u = N[t, i]
     if u < 0:
         return True
     j = side_to(N, u, t)
     q = T[u, prv(j)]
     a, b, c = T[t, 0], T[t, 1], T[t, 2]
-    return incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1], P[q, 0], P[q, 1]) <= 0.0
+    if incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1], P[q, 0], P[q, 1]) <= 0.0:
+        return True
+    p0 = T[t, i]
+    p1 = T[t, nxt(i)]
+    p2 = T[t, prv(i)]
+    if orient2d(P[p2, 0], P[p2, 1], P[p0, 0], P[p0, 1], P[q, 0], P[q, 1]) <= 0.0:
+        return True
+    if orient2d(P[q, 0], P[q, 1], P[p1, 0], P[p1, 1], P[p2, 0], P[p2, 1]) <= 0.0:
+        return True
+    return False
 
 
 @jit

@@ -79,6 +79,61 @@ def prospective_node(ax, ay, bx, by, cx, cy):
 
 
 @jit
+def frontal_node(ax, ay, bx, by, cx, cy, h):
+    """Frontal prospective node: on the perpendicular bisector of the shortest side, where the new
+    triangle on that side gets circumradius rho = max(h / sqrt(3), l / 2) (side h equilateral), but no
+    farther than the circumcentre (Rebay 1993; Ungor's off-centres).
+
+    Returns (x, y).
+    """
+    l0 = (bx - ax) ** 2 + (by - ay) ** 2
+    l1 = (cx - bx) ** 2 + (cy - by) ** 2
+    l2 = (ax - cx) ** 2 + (ay - cy) ** 2
+    # base p -> q = the shortest side, counter-clockwise, so the triangle lies on its left
+    if l0 <= l1 and l0 <= l2:
+        px, py, qx, qy = ax, ay, bx, by
+    elif l1 <= l2:
+        px, py, qx, qy = bx, by, cx, cy
+    else:
+        px, py, qx, qy = cx, cy, ax, ay
+    mx = 0.5 * (px + qx)
+    my = 0.5 * (py + qy)
+    ex = qx - px
+    ey = qy - py
+    length = math.sqrt(ex * ex + ey * ey)
+    nx = -ey / length  # left normal, into the triangle
+    ny = ex / length
+    half = 0.5 * length
+    # distance from the midpoint to the circumcentre along the normal
+    ccx, ccy, rc, ri = prospective_centres(ax, ay, bx, by, cx, cy)
+    q = (ccx - mx) * nx + (ccy - my) * ny
+    rho = max(h / SQRT3, half)
+    d = rho + math.sqrt(max(rho * rho - half * half, 0.0))
+    if d > q:
+        d = q
+    return mx + d * nx, my + d * ny
+
+
+@jit
+def prospective_centres(ax, ay, bx, by, cx, cy):
+    """Circumcentre (x, y), circumradius and inradius of a triangle."""
+    bax = bx - ax
+    bay = by - ay
+    cax = cx - ax
+    cay = cy - ay
+    d = 2.0 * (bax * cay - bay * cax)
+    b2 = bax * bax + bay * bay
+    c2 = cax * cax + cay * cay
+    ux = (cay * b2 - bay * c2) / d
+    uy = (bax * c2 - cax * b2) / d
+    lab = math.sqrt(b2)
+    lbc = math.sqrt((cx - bx) ** 2 + (cy - by) ** 2)
+    lca = math.sqrt(c2)
+    ri = abs(d) / (lab + lbc + lca)
+    return ax + ux, ay + uy, math.sqrt(ux * ux + uy * uy), ri
+
+
+@jit
 def min_angle_sin2(ax, ay, bx, by, cx, cy):
     """sin^2 of the smallest angle of a triangle (from the shortest side, opposite the smallest angle)."""
     l0 = (bx - ax) ** 2 + (by - ay) ** 2
@@ -122,12 +177,85 @@ def seed_queue(T, Q, INQ, qs, high):
             _push(Q, INQ, qs, t)
 
 
+# outcomes of one trial (try_node)
+TRY_INSERTED = 0
+TRY_LOCATION = 1
+TRY_SPACING = 2
+TRY_SHAPE = 3
+TRY_STAR = 4
+
+
+@jit
+def try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ, qs, G, GP, t, xj, yj,
+             rho_min, spacing_factor, walk_limit):
+    """Test a prospective node (x_j, y_j) picked for element ``t``; insert it if it passes.
+
+    Returns (status, outcome): status is OK or a kernel status (FULL_* when arrays must grow first,
+    nothing changed); outcome is TRY_INSERTED or the test that rejected the node.
+    """
+    # location test: the node must lie in the domain, reached from t without crossing a boundary
+    # segment, and not on a boundary segment
+    tc, code = walk(P, T, N, C, t, xj, yj, walk_limit, True)
+    if code == 2:
+        return WALK_FAILED, TRY_LOCATION
+    if code == 1:
+        return OK, TRY_LOCATION
+    for i in range(3):
+        if C[tc, i] != 0:
+            p = T[tc, i]
+            q = T[tc, nxt(i)]
+            if orient2d(P[p, 0], P[p, 1], P[q, 0], P[q, 1], xj, yj) <= 0.0:
+                return OK, TRY_LOCATION
+    dj_target = size_at(G, GP, P, T, H, tc, xj, yj)  # D_j, eq. (6)
+    nb = remeshing_block(P, T, N, C, MARK, BLK, cnt, tc, xj, yj, BLK.shape[0] - 8)
+    if nb < 0:
+        return FULL_TRIANGLES, TRY_STAR
+    m = boundary_chain(T, N, C, MARK, BLK, nb, cnt[3], CA, CB, CO, CC)
+    if m < 0:
+        return OK, TRY_STAR
+    # spacing test: d_j = min length of the sides that would join node j (eq. 5), against D_j
+    dj2 = np.inf
+    for k in range(m):
+        v = CA[k]
+        d2 = (P[v, 0] - xj) ** 2 + (P[v, 1] - yj) ** 2
+        if d2 < dj2:
+            dj2 = d2
+    lim = spacing_factor * dj_target
+    if dj2 < lim * lim:  # eq. (8): d_j >= D_j / sqrt(2)
+        return OK, TRY_SPACING
+    # shape test: rho = n + 2 triangles would meet at node j (section 5.3)
+    if m < rho_min:
+        return OK, TRY_SHAPE
+    if not chain_is_star(P, CA, CB, m, xj, yj):
+        return OK, TRY_STAR
+    v = cnt[CNT_POINTS]
+    if v >= P.shape[0]:
+        return FULL_POINTS, TRY_STAR
+    if cnt[2] + (T.shape[0] - cnt[1]) < m - nb:
+        return FULL_TRIANGLES, TRY_STAR
+    P[v, 0] = xj
+    P[v, 1] = yj
+    H[v] = dj_target
+    status = fan(P, T, N, C, VT, FREE, cnt, v, BLK, nb, CA, CB, CO, CC, m, NEWT)
+    if status != OK:
+        return status, TRY_STAR
+    cnt[CNT_POINTS] = v + 1
+    for k in range(m):
+        _push(Q, INQ, qs, NEWT[k])
+    return OK, TRY_INSERTED
+
+
 @jit
 def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ, qs, G, GP, params, RS):
     """Refine until the ring of untested elements is empty. Returns a status code.
 
-    ``params``: [size_ratio, sin^2(min_angle), rho_min, max_points, walk_limit, spacing_factor].
-    The spacing factor is 1/sqrt(2) for the paper's eq. (8).
+    ``params``: [size_ratio, sin^2(min_angle), rho_min, max_points, walk_limit, spacing_factor,
+    placement, shape_spacing_factor]. The spacing factor is 1/sqrt(2) for the paper's eq. (8).
+
+    A picked element gets the frontal node (``placement`` 1 or 2) or the eq. (4) node (0). In the repair
+    sweep (``params[8]`` = 1) only elements with a bad shape are picked; each gets the eq. (4) node and,
+    if that one is rejected, its circumcentre, both under the spacing test with
+    ``shape_spacing_factor`` and with rho >= 3.
 
     Notes
     -----
@@ -140,7 +268,9 @@ def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ
     max_points = int(params[3])
     walk_limit = int(params[4])
     spacing_factor = params[5]
-    capp = P.shape[0]
+    placement = int(params[6])
+    shape_spacing = params[7]
+    repair = params[8] != 0.0
     while qs[2] > 0:
         t = Q[qs[0]]
         # pop
@@ -164,68 +294,39 @@ def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ
         bad_shape = min_angle_sin2(ax, ay, bx, by, cx, cy) < sin2_min
         if not (too_big or bad_shape):
             continue
-        # location test: the prospective node must lie in the domain, reached from t without crossing a
-        # boundary segment, and not on a boundary segment
-        tc, code = walk(P, T, N, C, t, xj, yj, walk_limit, True)
-        if code == 2:
-            return WALK_FAILED
-        if code == 1:
-            RS[RS_REJECT_LOCATION] += 1
-            continue
-        on_boundary = False
-        for i in range(3):
-            if C[tc, i] != 0:
-                p = T[tc, i]
-                q = T[tc, nxt(i)]
-                if orient2d(P[p, 0], P[p, 1], P[q, 0], P[q, 1], xj, yj) <= 0.0:
-                    on_boundary = True
-        if on_boundary:
-            RS[RS_REJECT_LOCATION] += 1
-            continue
-        dj_target = size_at(G, GP, P, T, H, tc, xj, yj)  # D_j, eq. (6)
-        nb = remeshing_block(P, T, N, C, MARK, BLK, cnt, tc, xj, yj, BLK.shape[0] - 8)
-        if nb < 0:
-            _push(Q, INQ, qs, t)
-            return FULL_TRIANGLES
-        m = boundary_chain(T, N, C, MARK, BLK, nb, cnt[3], CA, CB, CO, CC)
-        if m < 0:
-            RS[RS_REJECT_STAR] += 1
-            continue
-        # spacing test: d_j = min length of the sides that would join node j (eq. 5), against D_j (eq. 8)
-        dj2 = np.inf
-        for k in range(m):
-            v = CA[k]
-            d2 = (P[v, 0] - xj) ** 2 + (P[v, 1] - yj) ** 2
-            if d2 < dj2:
-                dj2 = d2
-        lim = spacing_factor * dj_target
-        if dj2 < lim * lim:  # eq. (8): d_j >= D_j / sqrt(2)
-            RS[RS_REJECT_SPACING] += 1
-            continue
-        # shape test: rho = n + 2 triangles would meet at node j
-        if m < rho_min:
-            RS[RS_REJECT_SHAPE] += 1
-            continue
-        if not chain_is_star(P, CA, CB, m, xj, yj):
-            RS[RS_REJECT_STAR] += 1
-            continue
-        v = cnt[CNT_POINTS]
-        if v >= max_points:
+        if cnt[CNT_POINTS] >= max_points:
             return MAX_POINTS
-        if v >= capp:
-            _push(Q, INQ, qs, t)
-            return FULL_POINTS
-        if cnt[2] + (T.shape[0] - cnt[1]) < m - nb:
-            _push(Q, INQ, qs, t)
-            return FULL_TRIANGLES
-        P[v, 0] = xj
-        P[v, 1] = yj
-        H[v] = dj_target
-        status = fan(P, T, N, C, VT, FREE, cnt, v, BLK, nb, CA, CB, CO, CC, m, NEWT)
-        if status != OK:
-            return status
-        cnt[CNT_POINTS] = v + 1
-        RS[RS_INSERTED] += 1
-        for k in range(m):
-            _push(Q, INQ, qs, NEWT[k])
+        n_trials = 1
+        factor = spacing_factor
+        rho = rho_min
+        if repair:
+            if not bad_shape:
+                continue
+            n_trials = 2
+            factor = shape_spacing
+            rho = 3
+        elif placement != 0:
+            xj, yj = frontal_node(ax, ay, bx, by, cx, cy, dc)
+        outcome = TRY_LOCATION
+        for trial in range(n_trials):
+            if trial == 1:
+                xj, yj, rc, ri = prospective_centres(ax, ay, bx, by, cx, cy)
+            status, outcome = try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ,
+                                       qs, G, GP, t, xj, yj, rho, factor, walk_limit)
+            if status != OK:
+                if status == FULL_POINTS or status == FULL_TRIANGLES:
+                    _push(Q, INQ, qs, t)
+                return status
+            if outcome == TRY_INSERTED:
+                break
+        if outcome == TRY_INSERTED:
+            RS[RS_INSERTED] += 1
+        elif outcome == TRY_LOCATION:
+            RS[RS_REJECT_LOCATION] += 1
+        elif outcome == TRY_SPACING:
+            RS[RS_REJECT_SPACING] += 1
+        elif outcome == TRY_SHAPE:
+            RS[RS_REJECT_SHAPE] += 1
+        else:
+            RS[RS_REJECT_STAR] += 1
     return OK

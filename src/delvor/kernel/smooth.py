@@ -15,7 +15,8 @@ import math
 
 from ._jit import jit
 from .predicates import orient2d
-from .topology import ROTATE_FAILED, OK, corner_of, prv
+from .refine import min_angle_sin2
+from .topology import OK, corner_of, prv
 
 
 @jit
@@ -55,8 +56,13 @@ def star(T, N, VT, v, RING, limit):
 
 
 @jit
-def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, RING, limit):
-    """One sweep of eq. (10) over the interior nodes; returns (status, nodes moved, max move)."""
+def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit):
+    """One sweep of eq. (10) over the interior nodes; returns (status, nodes moved, max move).
+
+    A move is kept when no triangle around the node inverts, the worst gamma around it does not drop,
+    and its smallest angle does not drop below min(its old value, the angle whose sin^2 is
+    ``sin2_floor``).
+    """
     moved = 0
     max_move = 0.0
     for v in range(n_fixed, n_points):
@@ -71,6 +77,7 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, RING, limit):
         sx = 0.0
         sy = 0.0
         worst = 1.0
+        worst_angle = 1.0
         for q in range(n):
             t = RING[q]
             a, b, c = T[t, 0], T[t, 1], T[t, 2]
@@ -84,6 +91,9 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, RING, limit):
             g = shape_gamma(ax, ay, bx, by, cx, cy)
             if g < worst:
                 worst = g
+            sa = min_angle_sin2(ax, ay, bx, by, cx, cy)
+            if sa < worst_angle:
+                worst_angle = sa
         if area <= 0.0:
             continue
         xb = sx / area  # eq. (9)
@@ -93,6 +103,7 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, RING, limit):
         # accept only if no triangle inverts and the worst shape around v does not drop
         ok = True
         new_worst = 1.0
+        new_angle = 1.0
         for q in range(n):
             t = RING[q]
             k = corner_of(T, t, v)
@@ -104,7 +115,10 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, RING, limit):
             g = shape_gamma(xn, yn, P[a, 0], P[a, 1], P[b, 0], P[b, 1])
             if g < new_worst:
                 new_worst = g
-        if not ok or new_worst < worst:
+            sa = min_angle_sin2(xn, yn, P[a, 0], P[a, 1], P[b, 0], P[b, 1])
+            if sa < new_angle:
+                new_angle = sa
+        if not ok or new_worst < worst or new_angle < min(worst_angle, sin2_floor):
             continue
         d = math.sqrt((xn - x0) ** 2 + (yn - y0) ** 2)
         if d > max_move:
