@@ -1,0 +1,211 @@
+"""Each step of the seed paper, checked on its own (see docs/paper_map.md)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import delvor
+from delvor.kernel import topology as topo
+from delvor.kernel.checks import check_mesh, neighbors_from_triangles
+from delvor.kernel.insert import CNT_SIZE, boundary_chain, boundary_triangulation, fan, remeshing_block
+from delvor.kernel.locate import insertion_order, walk
+from delvor.kernel.predicates import incircle
+from delvor.kernel.refine import frontal_node, prospective_node
+from delvor.kernel.state import Workspace
+
+# Fig. 9 / Table 1 of the paper, with coordinates chosen so that every element is counter-clockwise.
+TABLE1_XY = np.array([(0, 0), (2, 0), (1, 1), (3, 1), (2, 2), (4, 2)], dtype=float)
+TABLE1_KLM = np.array([(4, 6, 5), (4, 5, 3), (2, 4, 3), (1, 2, 3)])  # 1-based, as printed
+TABLE1_NEXT = np.array([(0, 0, 2), (1, 0, 3), (0, 2, 4), (0, 3, 0)])  # 0 = no neighbour
+
+
+def table1_workspace():
+    ws = Workspace(6, 16)
+    ws.P[:6] = TABLE1_XY
+    T = TABLE1_KLM - 1
+    ws.T[:4] = T
+    ws.N[:4] = neighbors_from_triangles(T)
+    ws.cnt[:] = 0
+    ws.cnt[0], ws.cnt[1], ws.cnt[4] = 6, 4, 4
+    for j, tri in enumerate(T):
+        ws.VT[tri] = j
+    return ws
+
+
+def test_next_array_follows_table_1_side_numbering():
+    # side i of element j runs from KLM(i, j) to KLM(i + 1, j); NEXT(i, j) is the element across it
+    nxt = neighbors_from_triangles(TABLE1_KLM - 1) + 1
+    assert np.array_equal(nxt, TABLE1_NEXT)
+
+
+def test_boundary_chain_walks_the_block_contour_as_in_section_5_4():
+    ws = table1_workspace()
+    ws.cnt[3] = 7
+    stamp = 7
+    block = np.array([0, 1, 2])
+    ws.MARK[block] = stamp
+    ws.BLK[:3] = block
+    m = boundary_chain(ws.T, ws.N, ws.C, ws.MARK, ws.BLK, 3, stamp, ws.CA, ws.CB, ws.CO, ws.CC)
+    assert m == 5  # rho = n + 2
+    assert list(ws.CA[:m] + 1) == [4, 6, 5, 3, 2]  # S: start nodes, counter-clockwise
+    assert list(ws.CB[:m] + 1) == [6, 5, 3, 2, 4]
+    assert list(ws.CO[:m]) == [-1, -1, -1, 3, -1]  # element 4 lies outside across side 3 -> 2
+
+
+def test_fan_regenerates_n_plus_2_elements_around_the_new_node():
+    ws = table1_workspace()
+    ws.P[6] = (2.0, 1.2)
+    nb = remeshing_block(ws.P, ws.T, ws.N, ws.C, ws.MARK, ws.BLK, ws.cnt, 2, 2.0, 1.2, 100)
+    m = boundary_chain(ws.T, ws.N, ws.C, ws.MARK, ws.BLK, nb, ws.cnt[3], ws.CA, ws.CB, ws.CO, ws.CC)
+    assert m == nb + 2
+    status = fan(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.FREE, ws.cnt, 6, ws.BLK, nb, ws.CA, ws.CB, ws.CO, ws.CC, m,
+                 ws.NEWT)
+    assert status == topo.OK
+    live = ws.live_triangles()
+    assert len(live) == 4 - nb + m
+    tri = ws.T[live]
+    tmap = {int(t): k for k, t in enumerate(live)}
+    nbr = np.vectorize(lambda v: tmap.get(int(v), -1))(ws.N[live])
+    check_mesh(ws.P[:7], tri, nbr, delaunay=True)
+    assert np.sum(np.any(tri == 6, axis=1)) == m
+    # the removed elements' slots were reused first
+    assert set(ws.BLK[:nb]) <= set(live)
+
+
+def test_remeshing_block_holds_exactly_the_circumcircles_containing_the_node():
+    rng = np.random.default_rng(3)
+    pts = rng.random((400, 2))
+    ws = Workspace(400, 500)
+    ws.P[:400] = pts
+    status, _ = boundary_triangulation(*ws.insert_args, 400, insertion_order(pts), 10**6)
+    assert status == topo.OK
+    live = ws.live_triangles()
+    for x, y in rng.random((50, 2)):
+        t0, code = walk(ws.P, ws.T, ws.N, ws.C, int(live[0]), x, y, 10**5, False)
+        assert code == 0
+        n = remeshing_block(ws.P, ws.T, ws.N, ws.C, ws.MARK, ws.BLK, ws.cnt, t0, x, y, 10**5)
+        block = set(ws.BLK[:n].tolist())
+        brute = {int(t) for t in live if incircle(*ws.P[ws.T[t, 0]], *ws.P[ws.T[t, 1]], *ws.P[ws.T[t, 2]], x, y) > 0}
+        assert block == brute
+
+
+def test_boundary_triangulation_of_random_points_matches_scipy_delaunay():
+    scipy_spatial = pytest.importorskip("scipy.spatial")
+    rng = np.random.default_rng(5)
+    n = 3000
+    pts = rng.random((n, 2))
+    ws = Workspace(n, n + 10)
+    ws.P[:n] = pts
+    status, _ = boundary_triangulation(*ws.insert_args, n, insertion_order(pts), 10**6)
+    assert status == topo.OK
+    tri = ws.T[ws.live_triangles()]
+    ours = {tuple(sorted(t)) for t in tri.tolist() if max(t) < n}
+    ref = {tuple(sorted(t)) for t in scipy_spatial.Delaunay(pts).simplices.tolist()}
+    # triangles free of fictitious nodes are Delaunay triangles of the points themselves
+    assert ours <= ref
+    assert len(ours) > 0.98 * len(ref)
+    # and the whole triangulation, fictitious rectangle included, passes the empty-circle test
+    check_mesh(ws.P[: n + 4], tri, neighbors_from_triangles(tri), delaunay=True)
+
+
+def test_prospective_node_of_eq_4_weights_incentre_and_circumcentre():
+    # equilateral: incentre, circumcentre and x_j coincide
+    x, y, rc, ri = prospective_node(0.0, 0.0, 1.0, 0.0, 0.5, math.sqrt(3) / 2)
+    assert (x, y) == pytest.approx((0.5, math.sqrt(3) / 6))
+    assert 2 * ri / rc == pytest.approx(1.0)
+    # right isosceles triangle: w = 2 r_I / R_C, x_j = (1 - w) x_I + w x_C
+    x, y, rc, ri = prospective_node(0.0, 0.0, 2.0, 0.0, 0.0, 2.0)
+    w = 2 * ri / rc
+    r_in = 2.0 - math.sqrt(2.0)
+    assert (x, y) == pytest.approx(((1 - w) * r_in + w * 1.0, (1 - w) * r_in + w * 1.0))
+
+
+def test_frontal_node_makes_an_equilateral_triangle_on_the_shortest_side():
+    x, y = frontal_node(0.0, 0.0, 1.0, 0.0, 0.5, 5.0, 1.0)
+    assert (x, y) == pytest.approx((0.5, math.sqrt(3) / 2))
+    # never beyond the circumcentre
+    x, y = frontal_node(0.0, 0.0, 1.0, 0.0, 0.5, 0.9, 10.0)
+    cy = (0.9**2 - 0.25) / (2 * 0.9)
+    assert y == pytest.approx(cy)
+
+
+def test_shape_test_lower_limit_on_rho_reduces_insertions():
+    sq = np.array([(0, 0), (1, 0), (1, 1), (0, 1)], float)
+    loose = delvor.triangulate([sq], 0.05, rho_min=3, smooth=False)
+    strict = delvor.triangulate([sq], 0.05, rho_min=7, smooth=False)
+    assert strict.info["rejected_shape"] > loose.info["rejected_shape"]
+    assert strict.n_points < loose.n_points
+
+
+def test_refinement_ends_when_no_element_is_picked():
+    # running the sweep again on a finished mesh inserts nothing (section 5.5: refinement ends)
+    from delvor.kernel.refine import refine, seed_queue
+
+    sq = np.array([(0, 0), (1, 0), (1, 1), (0, 1)], float)
+    m = delvor.triangulate([sq], 0.1, smooth=False)
+    n = m.n_points
+    ws = Workspace(n, n + 100)
+    ws.P[:n] = m.points
+    ws.T[: m.n_triangles] = m.triangles
+    ws.N[: m.n_triangles] = m.neighbors
+    ws.C[: m.n_triangles] = (m.neighbors < 0).astype(np.uint8)
+    ws.cnt[0], ws.cnt[1], ws.cnt[4] = n, m.n_triangles, m.n_triangles
+    ws.VT[m.triangles.ravel()] = np.repeat(np.arange(m.n_triangles), 3)
+    ws.H[:n] = m.node_size
+    seed_queue(ws.T, ws.Q, ws.INQ, ws.qs, m.n_triangles)
+    G = np.array([[0.1]])
+    params = np.array([1.0, math.sin(math.radians(30)) ** 2, 5, 10**6, 10**6, 2**-0.5, 2, 0.5, 0.0])
+    status = refine(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, ws.MARK, ws.BLK, ws.CA, ws.CB, ws.CO, ws.CC, ws.FREE,
+                    ws.NEWT, ws.cnt, ws.Q, ws.INQ, ws.qs, G, np.zeros(4), params, ws.RS)
+    assert status == topo.OK
+    assert ws.RS[1] == 0 and ws.cnt[0] == n
+    assert ws.RS[0] == m.n_triangles  # every element took the location test once
+
+
+def test_relaxation_factor_zero_leaves_nodes_where_refinement_put_them():
+    sq = np.array([(0, 0), (1, 0), (1, 1), (0, 1)], float)
+    raw = delvor.triangulate([sq], 0.1, smooth=False)
+    still = delvor.triangulate([sq], 0.1, relaxation=0.0)
+    assert np.array_equal(raw.points, still.points)
+
+
+# ---- hypothesis: random polygons with holes ---------------------------------------------------------
+
+
+@st.composite
+def polygon_with_holes(draw):
+    n = draw(st.integers(6, 40))
+    angles = np.sort(np.array(draw(st.lists(st.floats(0, 2 * math.pi, exclude_max=True), min_size=n,
+                                                max_size=n, unique=True))))
+    if np.min(np.diff(np.r_[angles, angles[0] + 2 * math.pi])) < 1e-3:
+        angles = np.linspace(0, 2 * math.pi, n, endpoint=False)
+    radii = np.array(draw(st.lists(st.floats(0.6, 1.0), min_size=n, max_size=n)))
+    outer = np.c_[radii * np.cos(angles), radii * np.sin(angles)]
+    holes = []
+    for k in range(draw(st.integers(0, 2))):
+        cx = -0.25 + 0.5 * k
+        r = draw(st.floats(0.05, 0.15))
+        m = draw(st.integers(3, 12))
+        t = np.linspace(0, 2 * math.pi, m, endpoint=False) + draw(st.floats(0, 1))
+        holes.append(np.c_[cx + r * np.cos(t), r * np.sin(t)])
+    scale = draw(st.sampled_from([1e-3, 1.0, 1e3]))
+    shift = draw(st.sampled_from([0.0, 1e5]))
+    return [lp * scale + shift * scale for lp in [outer, *holes]], scale
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(polygon_with_holes(), st.floats(0.05, 0.3))
+def test_random_polygons_with_holes_always_mesh_validly(case, h):
+    from delvor.domain import prepare_domain
+
+    loops, scale = case
+    m = delvor.triangulate(loops, h * scale)
+    dom = prepare_domain(loops)
+    check_mesh(m.points, m.triangles, m.neighbors, m.boundary, delaunay=True, area=dom.area,
+               n_holes=len(loops) - 1, rtol=1e-9)
+    assert np.array_equal(m.points[: len(dom.points)], dom.points)
