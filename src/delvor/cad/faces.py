@@ -218,29 +218,11 @@ def feature_limits(
 
 def cone_size(bxy: np.ndarray, bh: np.ndarray, h_face: float, alpha: float, h_min: float):
     """``f(x, y) = max(h_min, min(h_face, min_i (bh_i + alpha |(x, y) - bxy_i|)))``: the face's target,
-    graded from the sizes at its boundary nodes with slope ``alpha = ln(grading)``."""
-    active = bh < h_face
-    B = np.ascontiguousarray(bxy[active])
-    H = np.ascontiguousarray(bh[active])
-    chunk = 4_000_000
+    graded from the sizes at its boundary nodes with slope ``alpha = ln(grading)``
+    (see :class:`delvor.cad._field.ConeField`)."""
+    from ._field import ConeField
 
-    def size(x, y):
-        x = np.asarray(x, dtype=np.float64)
-        y = np.asarray(y, dtype=np.float64)
-        shape = np.broadcast(x, y).shape
-        px = np.broadcast_to(x, shape).ravel()
-        py = np.broadcast_to(y, shape).ravel()
-        out = np.full(px.shape, h_face)
-        if len(H):
-            nq = max(1, chunk // len(H))
-            for k in range(0, len(px), nq):
-                dx = px[k : k + nq, None] - B[None, :, 0]
-                dy = py[k : k + nq, None] - B[None, :, 1]
-                np.minimum(out[k : k + nq], (H[None, :] + alpha * np.hypot(dx, dy)).min(axis=1), out=out[k : k + nq])
-        np.maximum(out, h_min, out=out)
-        return out.reshape(shape)
-
-    return size
+    return ConeField(bxy, bh, h_face, alpha, h_min)
 
 
 def mesh_face(index: int, frame: occ.FaceFrame, loops: list[np.ndarray], points3: np.ndarray, node_h: np.ndarray,

@@ -1,0 +1,164 @@
+"""The size field of a face: the target size graded from its boundary sizes, evaluated fast.
+
+``f(p) = clip(min_i (h_i + alpha |p - b_i|), h_min, h_face)`` is a lower envelope of cones with one slope
+(an additively weighted distance). Evaluating it by brute force costs (queries x boundary nodes); here the
+nearest cone ("which boundary node gives the minimum") is first propagated over a background grid by
+raster sweeps (the vector-propagation idea of Danielsson's Euclidean distance transform, with exact cone
+values instead of a chamfer metric), then each query point takes the exact minimum over the cones named
+by the 4 x 4 grid nodes around it. The answer is the exact envelope wherever the minimising cone is named
+by a grid node nearby (everywhere but on some Voronoi edges, where two cones are nearly equal anyway), and
+never below it.
+
+References: P.-E. Danielsson, "Euclidean distance mapping", Computer Graphics and Image Processing 14
+(1980) 227-248.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..kernel._jit import jit
+
+__all__ = ["ConeField"]
+
+
+@jit
+def _propagate(bx, by, bh, alpha, x0, y0, dx, dy, nx, ny, cap):
+    """Label each grid node with the boundary node whose cone is lowest there (raster sweeps until stable)."""
+    lab = np.full(ny * nx, -1, dtype=np.int64)
+    val = np.full(ny * nx, cap)
+    for s in range(bx.shape[0]):
+        ci = int(math.floor((bx[s] - x0) / dx))
+        cj = int(math.floor((by[s] - y0) / dy))
+        for j in range(max(cj - 1, 0), min(cj + 3, ny)):
+            for i in range(max(ci - 1, 0), min(ci + 3, nx)):
+                v = bh[s] + alpha * math.sqrt((x0 + i * dx - bx[s]) ** 2 + (y0 + j * dy - by[s]) ** 2)
+                if v < val[j * nx + i]:
+                    val[j * nx + i] = v
+                    lab[j * nx + i] = s
+    # neighbour offsets of the two sweeps: (di, dj)
+    fi = np.array([-1, -1, 0, 1])
+    fj = np.array([0, -1, -1, -1])
+    for _sweep in range(16):
+        changed = False
+        for direction in range(2):
+            sgn = 1 if direction == 0 else -1
+            for jj in range(ny):
+                j = jj if direction == 0 else ny - 1 - jj
+                y = y0 + j * dy
+                for ii in range(nx):
+                    i = ii if direction == 0 else nx - 1 - ii
+                    x = x0 + i * dx
+                    k = j * nx + i
+                    for m in range(4):
+                        ni = i + sgn * fi[m]
+                        nj = j + sgn * fj[m]
+                        if ni < 0 or ni >= nx or nj < 0 or nj >= ny:
+                            continue
+                        s = lab[nj * nx + ni]
+                        if s < 0 or s == lab[k]:
+                            continue
+                        v = bh[s] + alpha * math.sqrt((x - bx[s]) ** 2 + (y - by[s]) ** 2)
+                        if v < val[k]:
+                            val[k] = v
+                            lab[k] = s
+                            changed = True
+                for ii in range(nx - 1):  # the reverse run along the row
+                    i = nx - 2 - ii if direction == 0 else ii + 1
+                    x = x0 + i * dx
+                    k = j * nx + i
+                    s = lab[k + sgn]
+                    if s < 0 or s == lab[k]:
+                        continue
+                    v = bh[s] + alpha * math.sqrt((x - bx[s]) ** 2 + (y - by[s]) ** 2)
+                    if v < val[k]:
+                        val[k] = v
+                        lab[k] = s
+                        changed = True
+        if not changed:
+            break
+    return lab.reshape(ny, nx)
+
+
+@jit
+def _query(px, py, lab, x0, y0, dx, dy, bx, by, bh, alpha, cap, floor_):
+    nx = lab.shape[1]
+    ny = lab.shape[0]
+    out = np.empty(px.shape[0])
+    for q in range(px.shape[0]):
+        x = px[q]
+        y = py[q]
+        ci = min(max(int(math.floor((x - x0) / dx)), 0), nx - 1)
+        cj = min(max(int(math.floor((y - y0) / dy)), 0), ny - 1)
+        best = cap
+        for j in range(cj - 1, cj + 3):
+            if j < 0 or j >= ny:
+                continue
+            for i in range(ci - 1, ci + 3):
+                if i < 0 or i >= nx:
+                    continue
+                s = lab[j, i]
+                if s >= 0:
+                    v = bh[s] + alpha * math.sqrt((x - bx[s]) ** 2 + (y - by[s]) ** 2)
+                    if v < best:
+                        best = v
+        out[q] = max(best, floor_)
+    return out
+
+
+class ConeField:
+    """``f(x, y) = clip(min_i (h_i + alpha |(x, y) - b_i|), h_min, h_face)`` on arrays.
+
+    Only boundary nodes with ``h_i < h_face`` take part (the others never give the minimum). The
+    background grid has about ``resolution`` cells along the longer side of the boundary's box.
+    """
+
+    def __init__(self, bxy, bh, h_face: float, alpha: float, h_min: float, resolution: int = 512) -> None:
+        bxy = np.asarray(bxy, dtype=np.float64)
+        bh = np.asarray(bh, dtype=np.float64)
+        keep = bh < h_face
+        self.bx = np.ascontiguousarray(bxy[keep, 0])
+        self.by = np.ascontiguousarray(bxy[keep, 1])
+        self.bh = np.ascontiguousarray(bh[keep])
+        self.h_face = float(h_face)
+        self.alpha = float(alpha)
+        self.h_min = float(h_min)
+        lo = bxy.min(axis=0)
+        hi = bxy.max(axis=0)
+        span = float(max(hi - lo)) or 1.0
+        step = span / resolution
+        self.x0, self.y0 = float(lo[0] - step), float(lo[1] - step)
+        self.nx = int(math.ceil((hi[0] - lo[0]) / step)) + 3
+        self.ny = int(math.ceil((hi[1] - lo[1]) / step)) + 3
+        self.dx = self.dy = step
+        if len(self.bh):
+            self.lab = _propagate(self.bx, self.by, self.bh, self.alpha, self.x0, self.y0, self.dx, self.dy,
+                                  self.nx, self.ny, self.h_face)
+        else:
+            self.lab = None
+
+    def __call__(self, x, y):
+        x = np.asarray(x, dtype=np.float64)
+        y = np.asarray(y, dtype=np.float64)
+        shape = np.broadcast(x, y).shape
+        px = np.ascontiguousarray(np.broadcast_to(x, shape).ravel())
+        py = np.ascontiguousarray(np.broadcast_to(y, shape).ravel())
+        if self.lab is None:
+            out = np.full(px.shape, max(self.h_face, self.h_min))
+        else:
+            out = _query(px, py, self.lab, self.x0, self.y0, self.dx, self.dy, self.bx, self.by, self.bh,
+                         self.alpha, self.h_face, self.h_min)
+        return out.reshape(shape)
+
+    def exact(self, x, y):
+        """The same by brute force (for tests)."""
+        x = np.asarray(x, dtype=np.float64).ravel()
+        y = np.asarray(y, dtype=np.float64).ravel()
+        out = np.full(x.shape, self.h_face)
+        for k in range(0, len(x), 4096):
+            d = np.hypot(x[k : k + 4096, None] - self.bx[None], y[k : k + 4096, None] - self.by[None])
+            if len(self.bh):
+                out[k : k + 4096] = np.minimum(out[k : k + 4096], (self.bh[None] + self.alpha * d).min(axis=1))
+        return np.maximum(out, self.h_min)
