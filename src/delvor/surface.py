@@ -213,21 +213,76 @@ class SurfaceMesh:
             info=dict(face_ids=fid.copy(), nodes=old, plane=(origin, x, y, n)),
         )
 
-    def check(self) -> None:
-        """Check the invariants: indices in range, no degenerate triangle, every triangle edge used by at
-        most two triangles in opposite directions unless it lies on a CAD edge shared by more faces, the
-        segments of each CAD edge a chain. Raises :class:`delvor.MeshError` on a violation."""
+    def check(self, *, watertight: bool = False) -> None:
+        """Check the invariants and raise :class:`delvor.MeshError` on the first violation.
+
+        - corners in range, no triangle repeating a node, no zero-area triangle;
+        - consistent orientation: no directed triangle edge used twice;
+        - conformity: every segment of a CAD edge is a triangle edge of every meshed face on that edge
+          (``info["edge_faces"]``), and no triangle edge is used by more than two triangles unless it lies
+          on a CAD edge;
+        - with ``watertight=True``: every triangle edge is used exactly twice (a closed surface).
+        """
         from .errors import MeshError
 
-        t = np.asarray(self.triangles)
+        t = np.asarray(self.triangles, dtype=np.int64)
+        n = max(self.n_points, 1)
         if len(t) and (t.min() < 0 or t.max() >= self.n_points):
             raise MeshError("triangle corner out of range")
         if np.any((t[:, 0] == t[:, 1]) | (t[:, 1] == t[:, 2]) | (t[:, 2] == t[:, 0])):
             raise MeshError("a triangle repeats a node")
+        area = self.triangle_areas()
+        if len(area) and area.min() <= 0:
+            raise MeshError(f"{int(np.sum(area <= 0))} triangles have zero area")
         he = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-        uniq, counts = np.unique(he, axis=0, return_counts=True)
-        if np.any(counts > 1):
-            raise MeshError(f"{int(np.sum(counts > 1))} directed triangle edges are used twice (inconsistent orientation)")
+        und = np.sort(he, axis=1)
+        ukey, ucount = np.unique(und[:, 0] * n + und[:, 1], return_counts=True)
+        seg = np.sort(np.asarray(self.edges, dtype=np.int64), axis=1)
+        skey = seg[:, 0] * n + seg[:, 1] if len(seg) else np.empty(0, dtype=np.int64)
+        # directed duplicates: an orientation conflict, except on a CAD edge of more than two faces
+        directed, dcount = np.unique(he[:, 0] * n + he[:, 1], return_counts=True)
+        dup = directed[dcount > 1]
+        if len(dup):
+            a, b = dup // n, dup % n
+            dkey = np.minimum(a, b) * n + np.maximum(a, b)
+            many = ukey[ucount > 2]
+            conflict = ~(np.isin(dkey, skey) & np.isin(dkey, many))
+            if conflict.any():
+                raise MeshError(
+                    f"{int(conflict.sum())} directed triangle edges are used twice (inconsistent orientation)"
+                )
+        over = ukey[(ucount > 2) & ~np.isin(ukey, skey)]
+        if len(over):
+            raise MeshError(f"{len(over)} triangle edges inside faces are used by more than two triangles")
+        if watertight:
+            bad = int(np.sum(ucount != 2))
+            if bad:
+                raise MeshError(f"not watertight: {bad} triangle edges are not used by exactly two triangles")
+        edge_faces = self.info.get("edge_faces", {})
+        if edge_faces and len(seg):
+            fid = np.tile(np.asarray(self.face_ids, dtype=np.int64), 3)
+            nf = int(max(fid.max(initial=0), max((max(v) for v in edge_faces.values() if v), default=0))) + 1
+            have = (und[:, 0] * n + und[:, 1]) * nf + fid
+            meshed = np.zeros(nf, dtype=bool)
+            meshed[list(self.face_meshes)] = True
+            need = []
+            eids = np.asarray(self.edge_ids, dtype=np.int64)
+            for e, fs in edge_faces.items():
+                fs = [f for f in fs if f < nf and meshed[f]]
+                if not fs:
+                    continue
+                k = skey[eids == e]
+                need.append((k[:, None] * nf + np.asarray(fs)[None, :]).ravel())
+            if need:
+                need = np.concatenate(need)
+                missing = ~np.isin(need, have)
+                if missing.any():
+                    key = int(need[np.flatnonzero(missing)[0]])
+                    f, ab = key % nf, key // nf
+                    raise MeshError(
+                        f"not conforming: the segment ({ab // n}, {ab % n}) of a CAD edge is not a triangle edge "
+                        f"of face {f} ({int(missing.sum())} such segments)"
+                    )
 
     def to_meshio(self, **kwargs):
         from .io import to_meshio

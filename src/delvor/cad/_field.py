@@ -128,7 +128,11 @@ class ConeField:
         lo = bxy.min(axis=0)
         hi = bxy.max(axis=0)
         span = float(max(hi - lo)) or 1.0
+        # cells of half the smallest boundary size (the cones change little within one), at most
+        # ``resolution`` of them along the longer side
         step = span / resolution
+        if len(self.bh):
+            step = max(step, 0.5 * float(self.bh.min()))
         self.x0, self.y0 = float(lo[0] - step), float(lo[1] - step)
         self.nx = int(math.ceil((hi[0] - lo[0]) / step)) + 3
         self.ny = int(math.ceil((hi[1] - lo[1]) / step)) + 3

@@ -385,8 +385,8 @@ def mesh(
         areas = np.array([_signed_area(p) for p in xy])
         order = np.argsort(-np.abs(areas), kind="stable")
         rings = [rings[i] for i in order]
-        if len(rings[0]) < 3 or abs(areas[order[0]]) <= 1e-12 * opts.min_size**2:
-            skipped.append(SkippedFace(f, "degenerate (sliver face, no area at this size)", "plane"))
+        if len(rings[0]) < 3:
+            skipped.append(SkippedFace(f, "degenerate (its outer wire collapses at this min_size)", "plane"))
             continue
         kept = []
         for i, r in enumerate(rings):
@@ -399,10 +399,12 @@ def mesh(
         try:
             m = mesh_face(f, fl.frame, kept, points_so_far, node_h_so_far, h_face, opts, kopts)
         except InvalidFace:
-            perim = sum(float(np.hypot(*(np.roll(p, -1, 0) - p).T).sum()) for p in xy)
-            net = abs(float(np.sum(areas)))
-            if net <= 1e-3 * opts.min_size * perim:
-                skipped.append(SkippedFace(f, "degenerate (sliver face thinner than min_size / 1000)", "plane"))
+            # a sliver: all of its boundary within the collapse distance of one line
+            allxy = np.concatenate(xy)
+            centred = allxy - allxy.mean(axis=0)
+            thickness = 2.0 * float(np.abs(centred @ np.linalg.svd(centred, full_matrices=False)[2][-1]).max())
+            if thickness <= opts.collapse:
+                skipped.append(SkippedFace(f, f"degenerate (sliver face {thickness:.3g} thick)", "plane"))
                 continue
             raise
         kernel_time += time.perf_counter() - tk
@@ -445,6 +447,7 @@ def mesh(
         collapsed_edges=sorted(collapsed),
         warnings=warnings,
         edge_nodes=edge_nodes,
+        edge_faces={e: list(maps.edge_faces[e]) for e in geoms},
         timings=timings,
     )
     skipped.sort(key=lambda s: s.face_id)

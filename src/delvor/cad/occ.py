@@ -135,7 +135,19 @@ def _map_shapes(shape: TopoDS_Shape, kind) -> list:
 def _ancestors(shape: TopoDS_Shape, kind, parent_kind) -> list:
     m = _IndexedDataMap()
     TopExp.MapShapesAndAncestors_s(shape, kind, parent_kind, m)
-    return [(m.FindKey(i), list(m.FindFromIndex(i))) for i in range(1, m.Size() + 1)]
+    return [(m.FindKey(i), _items(m.FindFromIndex(i))) for i in range(1, m.Size() + 1)]
+
+
+def _items(lst) -> list:
+    # iterating an OCP list from Python costs about a millisecond; First / Last cost microseconds
+    n = lst.Size()
+    if n == 0:
+        return []
+    if n == 1:
+        return [lst.First()]
+    if n == 2:
+        return [lst.First(), lst.Last()]
+    return list(lst)
 
 
 class ShapeMaps:
