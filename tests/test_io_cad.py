@@ -37,7 +37,7 @@ def test_closed_part_is_watertight_with_the_cad_volume(tmp_path, pocket_box, ext
 
 def test_gmsh_groups_match_the_cad_faces_and_areas(tmp_path, bracket):
     gmsh = pytest.importorskip("gmsh")
-    part, sm = bracket
+    _, sm = bracket
     sm.write(tmp_path / "b.msh")
     cad_area = {i: sm.faces[i].area for i in sm.face_id_list}
     gmsh.initialize(interruptible=False)
