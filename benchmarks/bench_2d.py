@@ -462,6 +462,27 @@ def versions() -> str:
     return ", ".join(out)
 
 
+def source_state() -> str:
+    """The repository commit and whether the package sources differ from it (delvor is measured as is)."""
+    try:
+        head = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True, timeout=30).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(REPO), "status", "--porcelain", "--", "src"], capture_output=True,
+                               text=True, timeout=30).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown (no git)"
+    if not head:
+        return "unknown (not a git checkout)"
+    return f"commit {head}" + (" with uncommitted changes under src/" if dirty else "")
+
+
+def _loadavg() -> str:
+    try:
+        return "/".join(f"{x:.2f}" for x in os.getloadavg())
+    except OSError:
+        return "n/a"
+
+
 def fmt(x, spec, missing="–"):
     return missing if x is None else format(x, spec)
 
@@ -495,6 +516,8 @@ def main(argv=None) -> int:
         keep = set(args.only.split(","))
         cases = [c for c in cases if c["name"] in keep]
 
+    load_start = _loadavg()
+    args.source = source_state()
     tmp = Path(tempfile.mkdtemp(prefix="delvor-bench-"))
     # baselines: the same imports and preparation on a tiny case, no timed meshing
     tiny = dict(name="tiny", loops=[[[0, 0], [1, 0], [1, 1], [0, 1]]], size=0.5)
@@ -540,6 +563,7 @@ def main(argv=None) -> int:
             rows.append((case, m, r, ref))
 
     shutil.rmtree(tmp, ignore_errors=True)
+    args.load = (load_start, _loadavg())
     text = report(args, argv, cases, rows, base)
     print(text)
     args.out.parent.mkdir(parents=True, exist_ok=True)
@@ -555,8 +579,10 @@ def report(args, argv, cases, rows, base) -> str:
         "",
         f"- date: {time.strftime('%Y-%m-%d %H:%M %Z')}",
         f"- machine: {machine()}",
-        f"- software: {versions()}",
+        f"- software: {versions()}; delvor sources: {args.source}",
         f"- command: `python benchmarks/{cmd}`",
+        f"- load average (1/5/15 min) at start {args.load[0]}, at end {args.load[1]} "
+        f"(above the core count, other work shares the CPUs and the times are inflated)",
         f"- time: median of {args.repeat} calls in one fresh process per mesher and case; Gmsh single-threaded",
         "- memory: peak RSS of that process minus the peak of a process with the same imports and warm-up "
         "but no meshing (" + ", ".join(f"{m} {fmt(None if b is None else b / 2**20, '.0f')} MiB" for m, b in base.items()) + ")",
