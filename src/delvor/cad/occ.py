@@ -361,10 +361,14 @@ class Curve:
         self.u1 = float(self.adaptor.LastParameter())
         self.kind = curve_type(self.adaptor)
 
+    #: relative tolerance of arc lengths (without one, OCCT integrates with a fixed Gauss rule, which is off
+    #: by tenths of a percent on ordinary B-splines)
+    TOL = 1e-10
+
     def length(self, u0: float | None = None, u1: float | None = None) -> float:
         a = self.u0 if u0 is None else u0
         b = self.u1 if u1 is None else u1
-        return float(GCPnts_AbscissaPoint.Length_s(self.adaptor, a, b))
+        return float(GCPnts_AbscissaPoint.Length_s(self.adaptor, a, b, self.TOL))
 
     def points(self, u: np.ndarray) -> np.ndarray:
         out = np.empty((len(u), 3))
@@ -388,7 +392,7 @@ class Curve:
 
     def parameter_at_length(self, s: float, u_start: float) -> float:
         """The parameter at arc length ``s`` from parameter ``u_start``."""
-        a = GCPnts_AbscissaPoint(self.adaptor, float(s), float(u_start))
+        a = GCPnts_AbscissaPoint(self.TOL, self.adaptor, float(s), float(u_start))
         if not a.IsDone():  # pragma: no cover - OCCT gives up only on broken curves
             raise CADError("arc-length parametrisation failed")
         return float(a.Parameter())

@@ -1,0 +1,133 @@
+"""Edge sizing and sampling, and the face size field, checked against slow obvious references."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("OCP")
+
+from delvor import InvalidSize  # noqa: E402
+from delvor.cad import occ  # noqa: E402
+from delvor.cad._field import ConeField  # noqa: E402
+from delvor.cad.edges import SizingOptions, edge_geometry, grade, place_nodes  # noqa: E402
+
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge  # noqa: E402
+from OCP.GC import GC_MakeArcOfCircle  # noqa: E402
+from OCP.gp import gp_Pnt  # noqa: E402
+
+
+def grade_reference(s, h, alpha):
+    return np.array([np.min(h + alpha * np.abs(si - s)) for si in s])
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_grade_is_the_largest_lipschitz_minorant(seed):
+    rng = np.random.default_rng(seed)
+    s = np.sort(np.concatenate([[0.0], rng.uniform(0, 50, 300), [50.0]]))
+    h = rng.uniform(0.1, 5, len(s))
+    g = grade(s, h, 0.2)
+    assert np.allclose(g, grade_reference(s, h, 0.2))
+    assert np.all(g <= h + 1e-12)
+    slope = np.abs(np.diff(g)) / np.maximum(np.diff(s), 1e-300)
+    assert np.all(slope[np.diff(s) > 1e-9] <= 0.2 + 1e-9)
+
+
+def test_place_nodes_is_symmetric_and_respects_grading():
+    s = np.linspace(0, 30, 3001)
+    alpha = math.log(1.3)
+    h = grade(s, np.where(np.abs(s - 7) < 0.5, 0.2, 4.0), alpha)
+    nodes = place_nodes(s, h)
+    seg = np.diff(nodes)
+    assert nodes[0] == 0 and nodes[-1] == 30
+    assert np.all(seg <= np.interp(0.5 * (nodes[1:] + nodes[:-1]), s, h) * 1.05)
+    r = seg[1:] / seg[:-1]
+    assert np.all((r <= 1.3 * 1.01) & (r >= 1 / (1.3 * 1.01)))
+    # the mirrored size gives the mirrored nodes: orientation independence
+    back = place_nodes(s, h[::-1].copy())
+    assert np.allclose(30 - back[::-1], nodes, atol=1e-9)
+
+
+def test_place_nodes_count():
+    s = np.linspace(0, 10, 11)
+    assert len(place_nodes(s, np.full(11, 2.0))) - 1 == 5
+    assert len(place_nodes(s, np.full(11, 2.1))) - 1 == 5  # ceil(4.76)
+    assert len(place_nodes(s, np.full(11, 20.0), n_min=3)) - 1 == 3
+
+
+def test_sizing_options_validation():
+    o = SizingOptions.make(2.0)
+    assert o.min_size == pytest.approx(0.1) and o.angle == pytest.approx(math.radians(15))
+    assert SizingOptions.make(2.0, curvature=None).angle is None
+    d = SizingOptions.make(2.0, curvature={"deviation": 0.01, "angle": 10})
+    assert d.deviation == 0.01 and d.angle == pytest.approx(math.radians(10))
+    for bad in (dict(size=0), dict(size="x"), dict(size=1, grading=0.9), dict(size=1, min_size=3),
+                dict(size=1, curvature={"foo": 1}), dict(size=1, curvature=-5)):
+        with pytest.raises(InvalidSize):
+            SizingOptions.make(**bad)
+
+
+def test_arc_geometry_and_curvature():
+    arc = GC_MakeArcOfCircle(gp_Pnt(5, 0, 0), gp_Pnt(0, 5, 0), gp_Pnt(-5, 0, 0)).Value()
+    edge = BRepBuilderAPI_MakeEdge(arc).Edge()
+    v0, v1 = np.array([5.0, 0, 0]), np.array([-5.0, 0, 0])
+    g = edge_geometry(0, edge, 0, 1, v0, v1)
+    assert g.kind == "circle"
+    assert g.length == pytest.approx(5 * math.pi)
+    assert g.turning == pytest.approx(math.pi)
+    assert np.allclose(g.kappa, 0.2)
+    p = g.points_at(np.linspace(0, g.length, 7))
+    assert np.allclose(np.linalg.norm(p, axis=1), 5.0)
+    assert np.allclose(p[[0, -1]], [v0, v1])
+
+
+def test_spline_arc_length_positions():
+    from OCP.GeomAPI import GeomAPI_PointsToBSpline
+
+    try:  # OCP 7
+        from OCP.TColgp import TColgp_Array1OfPnt as Array1OfPnt
+    except ImportError:  # OCP 8
+        from OCP.collections import Array1_gp_Pnt as Array1OfPnt
+
+    pts = Array1OfPnt(1, 5)
+    for i, (x, y) in enumerate([(0, 0), (3, 2), (6, -1), (9, 3), (12, 0)], start=1):
+        pts.SetValue(i, gp_Pnt(x, y, 0))
+    curve = GeomAPI_PointsToBSpline(pts).Curve()
+    edge = BRepBuilderAPI_MakeEdge(curve).Edge()
+    a = occ.Curve(edge)
+    v0 = a.points(np.array([a.u0]))[0]
+    v1 = a.points(np.array([a.u1]))[0]
+    g = edge_geometry(0, edge, 0, 1, v0, v1)
+    assert g.kind == "bspline"
+    assert g.length == pytest.approx(a.length(), rel=1e-9)
+    s = np.linspace(0, g.length, 9)
+    p = g.points_at(s)
+    # equal arc-length steps: each piece of curve between two points is 1/8 of the length
+    u = [a.parameter_at_length(si, a.u0) for si in s]
+    assert np.allclose([a.length(u[i], u[i + 1]) for i in range(8)], g.length / 8, rtol=1e-6)
+    assert np.allclose(p, a.points(np.array(u)), atol=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_cone_field_equals_the_brute_force_envelope(seed):
+    rng = np.random.default_rng(seed)
+    t = np.sort(rng.uniform(0, 2 * np.pi, 300))
+    b = np.c_[40 * np.cos(t), 25 * np.sin(t)]
+    h = rng.uniform(0.1, 3.0, len(b))
+    f = ConeField(b, h, 2.5, math.log(1.25), 0.05)
+    q = rng.uniform([-40, -25], [40, 25], (20000, 2))
+    got = f(q[:, 0], q[:, 1])
+    ref = f.exact(q[:, 0], q[:, 1])
+    assert np.all(got >= ref - 1e-12)  # never below the envelope
+    assert np.mean(np.isclose(got, ref, rtol=1e-12)) > 0.999
+    assert np.max(got - ref) < 0.05 * 2.5
+    # shapes are kept
+    assert f(q[:6, 0].reshape(2, 3), q[:6, 1].reshape(2, 3)).shape == (2, 3)
+
+
+def test_cone_field_without_small_boundary_sizes_is_the_target():
+    b = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    f = ConeField(b, np.full(4, 3.0), 2.0, 0.2, 0.1)
+    assert np.all(f(np.array([0.5, 2.0]), np.array([0.5, 0.0])) == 2.0)
