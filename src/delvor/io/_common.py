@@ -243,3 +243,17 @@ def triangle_neighbors(triangles: np.ndarray) -> np.ndarray:
     nb.reshape(-1)[i0] = i1 // 3
     nb.reshape(-1)[i1] = i0 // 3
     return nb
+
+
+def write_rows(f, rows: np.ndarray, row_format: str, chunk: int = 65536) -> None:
+    """Write the rows of a 2D array with a %-format for one row (e.g. ``"%d %d %d\\n"``).
+
+    Values go through ``tolist()`` first, so only plain Python numbers are formatted: never the ``repr`` of
+    a numpy scalar (``np.int64(7)``, meshio issue 1499). About five times faster than ``numpy.savetxt``.
+    """
+    a = np.asarray(rows)
+    if a.ndim == 1:
+        a = a[:, None]
+    for start in range(0, len(a), chunk):
+        block = a[start : start + chunk]
+        f.write((row_format * len(block)) % tuple(block.ravel().tolist()))

@@ -18,15 +18,18 @@ import numpy as np
 
 from .. import __version__
 from ..errors import ExportError
-from ._common import atomic_output, tagged
+from ._common import atomic_output, tagged, write_rows
 
 __all__ = ["write_inp"]
 
 
 def _id_lines(f, ids: np.ndarray) -> None:
-    ids = np.asarray(ids, dtype=np.int64)
-    for a in range(0, len(ids), 16):
-        f.write(", ".join(str(int(x)) for x in ids[a : a + 16]) + "\n")
+    """A set's members, 16 a line."""
+    ids = np.asarray(ids, dtype=np.int64).reshape(-1)
+    full = len(ids) // 16 * 16
+    write_rows(f, ids[:full].reshape(-1, 16), ", ".join(["%d"] * 16) + "\n")
+    if full < len(ids):
+        f.write(", ".join(str(int(x)) for x in ids[full:]) + "\n")
 
 
 def write_inp(mesh, path, *, element_type: str | None = None, heading: str | None = None) -> None:
@@ -44,12 +47,12 @@ def write_inp(mesh, path, *, element_type: str | None = None, heading: str | Non
         if n:
             ids = np.arange(1, n + 1)
             if t.is_2d:
-                np.savetxt(f, np.column_stack([ids, t.points[:, :2]]), fmt="%d, %.17g, %.17g")
+                write_rows(f, np.column_stack([ids, t.points[:, :2]]), "%d, %.17g, %.17g\n")
             else:
-                np.savetxt(f, np.column_stack([ids, t.points]), fmt="%d, %.17g, %.17g, %.17g")
+                write_rows(f, np.column_stack([ids, t.points]), "%d, %.17g, %.17g, %.17g\n")
         f.write(f"*ELEMENT, TYPE={etype}, ELSET=all_faces\n")
         if m:
-            np.savetxt(f, np.column_stack([np.arange(1, m + 1), t.triangles + 1]), fmt="%d", delimiter=", ")
+            write_rows(f, np.column_stack([np.arange(1, m + 1), t.triangles + 1]), "%d, %d, %d, %d\n")
         order = np.argsort(t.face_ids, kind="stable")
         fid_sorted = t.face_ids[order]
         for i in t.face_list:

@@ -15,7 +15,7 @@ What the files hold
   order. Entity blocks follow runs of the node (element) order, so the file lists nodes in tag order and any
   reader that ignores tags still gets delvor's numbering.
 
-Everything is formatted from plain Python / C numbers (``numpy.savetxt``), never from the ``repr`` of a
+Everything is formatted from plain Python numbers (:func:`write_rows`), never from the ``repr`` of a
 numpy scalar (which writes ``np.int64(7)`` with numpy 2, meshio issue 1499).
 """
 
@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ExportError
-from ._common import Tagged, atomic_output, runs, tagged
+from ._common import Tagged, atomic_output, runs, tagged, write_rows
 
 __all__ = ["classify_nodes", "read_msh", "write_msh"]
 
@@ -175,11 +175,6 @@ def _fmt_floats(a) -> str:
     return " ".join(repr(float(x)) for x in a)
 
 
-def _savetxt(f, arr: np.ndarray, fmt: str) -> None:
-    if len(arr):
-        np.savetxt(f, arr, fmt=fmt)
-
-
 def _write_41(t: Tagged, f) -> None:
     c = classify_nodes(t)
     faces = t.face_list
@@ -221,8 +216,8 @@ def _write_41(t: Tagged, f) -> None:
     tags = np.arange(1, n + 1, dtype=np.int64)
     for a, b in blocks:
         f.write(f"{int(key[a, 0])} {int(key[a, 1])} 0 {b - a}\n")
-        _savetxt(f, tags[a:b], "%d")
-        _savetxt(f, t.points[a:b], "%.17g")
+        write_rows(f, tags[a:b], "%d\n")
+        write_rows(f, t.points[a:b], "%.17g %.17g %.17g\n")
     f.write("$EndNodes\n")
 
     # $Elements: triangle runs per face, then segment runs per edge
@@ -234,11 +229,11 @@ def _write_41(t: Tagged, f) -> None:
     for d, etag, etype, a, b in tri_blocks:
         f.write(f"{d} {etag} {etype} {b - a}\n")
         rows = np.column_stack([np.arange(a + 1, b + 1), t.triangles[a:b] + 1])
-        _savetxt(f, rows, "%d")
+        write_rows(f, rows, "%d %d %d %d\n")
     for d, etag, etype, a, b in seg_blocks:
         f.write(f"{d} {etag} {etype} {b - a}\n")
         rows = np.column_stack([np.arange(m + a + 1, m + b + 1), t.segments[a:b] + 1])
-        _savetxt(f, rows, "%d")
+        write_rows(f, rows, "%d %d %d\n")
     f.write("$EndElements\n")
 
 
@@ -253,7 +248,7 @@ def _write_22(t: Tagged, f) -> None:
         f.write(f'{d} {p} "{name}"\n')
     f.write("$EndPhysicalNames\n")
     f.write(f"$Nodes\n{n}\n")
-    _savetxt(f, np.column_stack([np.arange(1, n + 1), t.points]), "%d %.17g %.17g %.17g")
+    write_rows(f, np.column_stack([np.arange(1, n + 1), t.points]), "%d %.17g %.17g %.17g\n")
     f.write("$EndNodes\n")
     f.write(f"$Elements\n{m + k}\n")
     # elm-number elm-type number-of-tags physical elementary node-list
@@ -262,13 +257,13 @@ def _write_22(t: Tagged, f) -> None:
         rows = np.column_stack(
             [np.arange(1, m + 1), np.full(m, _TRIANGLE), np.full(m, 2), tag, tag, t.triangles + 1]
         )
-        _savetxt(f, rows, "%d")
+        write_rows(f, rows, "%d %d %d %d %d %d %d %d\n")
     if k:
         tag = t.segment_ids + 1
         rows = np.column_stack(
             [np.arange(m + 1, m + k + 1), np.full(k, _LINE), np.full(k, 2), tag, tag, t.segments + 1]
         )
-        _savetxt(f, rows, "%d")
+        write_rows(f, rows, "%d %d %d %d %d %d %d\n")
     f.write("$EndElements\n")
 
 
