@@ -423,7 +423,7 @@ def _groups(mm, tri_blocks) -> list[tuple[str, str]]:
     cell_tags = getattr(mm, "cell_tags", None)
     if cell_tags:
         rows.append(("MED families", f"{len(cell_tags)}"))
-    if mm.cell_sets:
+    if mm.cell_sets and not mm.field_data:  # meshio mirrors Gmsh's named groups as cell sets
         sets = [k for k in mm.cell_sets if not k.startswith("gmsh:")]
         if sets:
             rows.append(("element sets", f"{len(sets)}"))

@@ -11,6 +11,7 @@ try X first. A bare Debian machine needs ``libegl1 libegl-mesa0 libgl1-mesa-dri`
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -102,14 +103,14 @@ def _quality_line(t) -> str:
 
 
 def plot(mesh, *, screenshot: str | os.PathLike | None = None, **kwargs):
-    """Show ``mesh`` (a window, or inline in a notebook); off screen with no display.
+    """Show ``mesh`` in a window, or inline in a notebook; with no display, render off screen only.
 
-    With ``screenshot`` the picture is also saved there. Returns the pyvista Plotter, closed after showing.
+    With ``screenshot`` the picture is also saved there. Returns the pyvista Plotter (closed once shown).
     """
     p = plotter(mesh, **kwargs)
     if screenshot is not None:
         _save(p, screenshot)
-    if not p.off_screen:
+    if not p.off_screen or "ipykernel" in sys.modules:  # a notebook shows an off-screen render inline
         p.show()
     return p
 
