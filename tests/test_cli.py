@@ -225,3 +225,20 @@ def test_python_m_delvor_runs_and_fails_in_one_line(tmp_path):
     assert bad.returncode == 1
     assert bad.stderr.strip().splitlines() == [f"delvor: error: no such file: {tmp_path / 'none.step'}"]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_corrupt_step_in_a_real_process_prints_one_line_and_nothing_else(tmp_path):
+    bad = tmp_path / "bad.step"
+    bad.write_text("ISO-10303-21;\nHEADER;\nbroken\n")
+    proc = subprocess.run(
+        [sys.executable, "-m", "delvor", "mesh", str(bad), "-s", "1", "-o", str(tmp_path / "a.msh")],
+        check=False,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 1
+    assert proc.stdout == ""  # OCCT's own parser messages are held back ...
+    (line,) = proc.stderr.strip().splitlines()
+    assert line.startswith("delvor: error: cannot read STEP file") and "Line" in line  # ... and quoted once
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.step"]

@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -143,10 +144,51 @@ def _load(path_text: str):
         return obj, f"{path} ({name})"
     if suffix in _CAD_SUFFIXES:
         from .cad import to_shape
+        from .errors import MeshError
 
-        shape, _ = to_shape(str(path))  # CADFileError for a corrupt or empty file
+        with _native_output() as said:
+            try:
+                shape, _ = to_shape(str(path))  # CADFileError for a corrupt or empty file
+            except MeshError as exc:
+                why = said()
+                raise UserError(f"{exc}: {why}" if why else str(exc)) from None
         return shape, str(path)
     raise UserError(f"cannot read {path}: expected a .step, .stp, .brep, .brp or .py file")
+
+
+@contextlib.contextmanager
+def _native_output():
+    """Hold back what native code (OCCT's STEP parser) prints on file descriptors 1 and 2.
+
+    Yields a function returning the first message held back, cleaned up, for an error report.
+    """
+    import re
+    import tempfile
+
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        saved = [os.dup(1), os.dup(2)]
+    except (OSError, ValueError, AttributeError):  # no real descriptors (an embedding host)
+        yield lambda: ""
+        return
+    with tempfile.TemporaryFile(mode="w+b") as sink:
+
+        def first() -> str:
+            sink.flush()
+            sink.seek(0)
+            text = re.sub(r"\x1b\[[0-9;]*m", "", sink.read().decode("utf-8", "replace"))
+            lines = (line.strip(" *\t") for line in text.splitlines())
+            return next((line for line in lines if line), "")
+
+        try:
+            os.dup2(sink.fileno(), 1)
+            os.dup2(sink.fileno(), 2)
+            yield first
+        finally:
+            for fd, keep in zip((1, 2), saved):
+                os.dup2(keep, fd)
+                os.close(keep)
 
 
 # --------------------------------------------------------------------------------------------------------
