@@ -181,22 +181,25 @@ def triangulate(
     tri = ws.T[live]
     if field.implicit:
         ws.H[:nb] = _min_incident_edge(ws.P, tri, nb)
+        estimate = 2.0 * dom.area / (math.sqrt(3.0) * float(ws.H[:nb].min()) ** 2)
     else:
         ws.H[:nb] = field.at(dom.points)
+    # every loop has a bound: refinement may not run past a generous multiple of the expected node count
+    node_bound = min(max_points, int(nb + 8 * estimate + 10_000))
 
     # 4. refinement (section 5)
     if refine:
         t0 = time.perf_counter()
         seed_queue(ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]))
         params = np.array(
-            [size_ratio, sin2_min, rho_min, max_points + 4, walk_limit, spacing_factor,
+            [size_ratio, sin2_min, rho_min, node_bound + 4, walk_limit, spacing_factor,
              _PLACEMENTS[placement], shape_spacing_factor, 0.0]
         )
         for repair in (0.0, 1.0):
             params[8] = repair
             if repair:
                 seed_queue(ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]))
-            _run_refine(ws, field, params, max_points)
+            _run_refine(ws, field, params, max_points, node_bound)
         timings["refine"] = time.perf_counter() - t0
         if debug:
             _check(ws, dom, delaunay=True, stage="refinement")
@@ -207,8 +210,12 @@ def triangulate(
         ring = np.empty(256, dtype=np.int64)
         n_points = int(ws.cnt[0])
         for _ in range(smooth_iterations):
-            status, moved, max_move = smooth_pass(ws.P, ws.T, ws.N, ws.VT, nb + 4, n_points, relaxation, sin2_min, ring, 256)
-            _lawson_all(ws, nb)
+            status, moved, max_move, n_stack = smooth_pass(ws.P, ws.T, ws.N, ws.VT, nb + 4, n_points, relaxation,
+                                                           sin2_min, ring, 256, ws.STK)
+            if n_stack >= ws.STK.shape[0]:
+                _lawson_all(ws, nb)
+            else:
+                _lawson(ws, n_stack)
             if moved == 0:
                 break
         timings["smooth"] = time.perf_counter() - t0
@@ -225,7 +232,7 @@ def triangulate(
     return mesh
 
 
-def _run_refine(ws: Workspace, field, params: np.ndarray, max_points: int) -> None:
+def _run_refine(ws: Workspace, field, params: np.ndarray, max_points: int, node_bound: int) -> None:
     """Run the refinement sweep, growing the arrays whenever the kernel asks for room."""
     while True:
         status = _refine(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, ws.MARK, ws.BLK, ws.CA, ws.CB, ws.CO, ws.CC,
@@ -234,8 +241,10 @@ def _run_refine(ws: Workspace, field, params: np.ndarray, max_points: int) -> No
             ws.grow_points()
         elif status == st.FULL_TRIANGLES:
             ws.grow_triangles()
-        elif status == st.MAX_POINTS:
+        elif status == st.MAX_POINTS and node_bound >= max_points:
             raise TooManyPoints(f"refinement reached max_points={max_points:,} nodes; use a larger size")
+        elif status == st.MAX_POINTS:
+            raise KernelFailure(f"refinement did not end within {node_bound:,} nodes (8 times the expected count)")
         elif status != st.OK:
             raise _fail(status, "refinement")
         else:
@@ -245,8 +254,13 @@ def _run_refine(ws: Workspace, field, params: np.ndarray, max_points: int) -> No
 def _lawson_all(ws: Workspace, nb: int) -> None:
     live = ws.live_triangles()
     ws.STK[: len(live)] = live
+    _lawson(ws, len(live))
+
+
+def _lawson(ws: Workspace, n_stack: int) -> None:
+    """Delaunay flips starting from the triangles in ``ws.STK[:n_stack]``."""
     ws.INQ[:] = 0
-    status, _ = lawson(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.STK, ws.INQ, len(live), 64 * (len(live) + 16))
+    status, _ = lawson(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.STK, ws.INQ, n_stack, 64 * (int(ws.cnt[4]) + 16))
     if status != st.OK:
         raise _fail(status, "Delaunay flips")
 

@@ -1,4 +1,4 @@
-"""delvor's numba kernel: plain arrays in, plain arrays out; never imports anything above it.
+r"""delvor's numba kernel: plain arrays in, plain arrays out; never imports anything above it.
 
 Array conventions
 -----------------

@@ -201,9 +201,13 @@ def lawson(P, T, N, C, VT, STK, ONSTK, n_stack, max_flips):
     leaves the mesh non-Delaunay; we flip back).
     """
     flips = 0
-    sp = n_stack
-    for q in range(n_stack):
-        ONSTK[STK[q]] = 1
+    sp = 0
+    for q in range(n_stack):  # drop repeats
+        t = STK[q]
+        if ONSTK[t] == 0:
+            ONSTK[t] = 1
+            STK[sp] = t
+            sp += 1
     while sp > 0:
         sp -= 1
         t = STK[sp]

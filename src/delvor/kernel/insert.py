@@ -236,7 +236,7 @@ def insert_node(P, T, N, C, VT, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, v, t
     """
     x = P[v, 0]
     y = P[v, 1]
-    t0, code = walk(P, T, N, C, t_start, x, y, walk_limit, False)
+    t0, code = walk(P, T, N, C, t_start, x, y, max(walk_limit, T.shape[0] + 16), False)
     if code == 2:
         return WALK_FAILED, t0, 0
     if code == 1:

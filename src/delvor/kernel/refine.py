@@ -194,8 +194,10 @@ def try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, I
     nothing changed); outcome is TRY_INSERTED or the test that rejected the node.
     """
     # location test: the node must lie in the domain, reached from t without crossing a boundary
-    # segment, and not on a boundary segment
-    tc, code = walk(P, T, N, C, t, xj, yj, walk_limit, True)
+    # segment, and not on a boundary segment (a flat sliver can put its centres at infinity: rejected)
+    if not (math.isfinite(xj) and math.isfinite(yj)):
+        return OK, TRY_LOCATION
+    tc, code = walk(P, T, N, C, t, xj, yj, max(walk_limit, T.shape[0] + 16), True)
     if code == 2:
         return WALK_FAILED, TRY_LOCATION
     if code == 1:

@@ -56,13 +56,17 @@ def star(T, N, VT, v, RING, limit):
 
 
 @jit
-def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit):
+def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, STK):
     """One sweep of eq. (10) over the interior nodes; returns (status, nodes moved, max move).
 
     A move is kept when no triangle around the node inverts, the worst gamma around it does not drop,
     and its smallest angle does not drop below min(its old value, the angle whose sin^2 is
     ``sin2_floor``).
+
+    The triangles around the moved nodes are written to ``STK`` (with repeats), for the Delaunay flips
+    that follow; the count is the fourth value returned.
     """
+    n_stack = 0
     moved = 0
     max_move = 0.0
     for v in range(n_fixed, n_points):
@@ -126,4 +130,8 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit):
         P[v, 0] = xn
         P[v, 1] = yn
         moved += 1
-    return OK, moved, max_move
+        for q in range(n):
+            if n_stack < STK.shape[0]:
+                STK[n_stack] = RING[q]
+                n_stack += 1
+    return OK, moved, max_move, n_stack
