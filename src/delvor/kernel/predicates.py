@@ -1,24 +1,872 @@
-"""Geometric predicates (placeholder: plain floating point; to be replaced by the exact version)."""
+"""Robust geometric predicates: exact signs for ``orient2d`` and ``incircle``.
+
+Contract
+--------
+``orient2d(ax, ay, bx, by, cx, cy)``
+    > 0 iff a, b, c turn counter-clockwise, < 0 iff they turn clockwise, exactly ``0.0`` iff they are
+    collinear (including coincident points).
+``incircle(ax, ay, bx, by, cx, cy, dx, dy)``
+    For counter-clockwise a, b, c: > 0 iff d lies strictly inside their circumcircle, < 0 iff strictly
+    outside, exactly ``0.0`` iff the four points are cocircular. For clockwise a, b, c the sign flips;
+    for collinear a, b, c it is the side of the line the point d lies on (the determinant is degenerate).
+
+The value returned is the determinant
+
+    orient2d = | ax-cx  ay-cy |        incircle = | ax-dx  ay-dy  (ax-dx)**2 + (ay-dy)**2 |
+               | bx-cx  by-cy |                   | bx-dx  by-dy  (bx-dx)**2 + (by-dy)**2 |
+                                                  | cx-dx  cy-dy  (cx-dx)**2 + (cy-dy)**2 |
+
+(twice the signed area of abc, and the lifted-paraboloid determinant). Its SIGN is exact, i.e. equal to
+the sign of the determinant evaluated in exact rational arithmetic on the given doubles, for every finite
+double input: there is no restriction of range. Consequently the sign does not depend on scale or
+translation except where exact arithmetic says so. The MAGNITUDE is approximate: a few ulps when the
+floating-point filter decides; otherwise the exact value rounded to about one ulp, saturating to
++-inf when the exact value exceeds the double range and to +-5e-324 (the smallest subnormal, never 0.0)
+when it is nonzero but below it. Inputs are converted to float64; non-finite inputs give NaN.
+
+Evaluation in three stages, each exact where it answers:
+
+1. **Filter**: the determinant in plain floating point with a static error coefficient times the
+   permanent (the same expression with absolute values), ``errbound = coefficient * permanent + guard``.
+   The coefficients are derived from the rounding of every operation, the guard term covers gradual
+   underflow of products (which Shewchuk's bounds exclude). No allocation, no branches besides the test.
+   It decides whenever the inputs are not nearly degenerate and the determinant terms stay within the
+   normal range: for ``orient2d`` when the coordinate differences are roughly within 1e-150 .. 1e150,
+   for ``incircle`` roughly within 1e-75 .. 1e75 (degree four). Outside that range stage 2 answers.
+2. **Exact expansion arithmetic** (Shewchuk's expansions, Dekker splitting, no fma): the coordinate
+   differences are formed exactly as two-term expansions with ``two_diff`` from the raw coordinates,
+   multiplied out with ``scale_expansion``, summed with zero-eliminating ``grow_expansion`` and shortened
+   with ``compress``; the sign is that of the largest component. Before multiplying, the differences are
+   scaled by a power of two (exact) so that no intermediate value can overflow or become subnormal; this
+   is possible whenever the binary exponents of the nonzero difference components span at most about
+   900 binades for ``orient2d`` and 420 for ``incircle`` (any uniform scale is fine; what counts is the
+   spread between the largest difference and the lowest set bit of the smallest one).
+3. **Exact integer arithmetic** for the remaining inputs (differences that overflow near +-1.8e308, or
+   an exponent spread wider than stage 2 allows, e.g. 1e-300 next to 1e300): every coordinate is an
+   integer times a power of two; the determinant is expanded into monomials of the raw coordinates and
+   accumulated in base 2**30 big integers.
+
+All functions are numba-compiled (``delvor.kernel._jit.jit``: nopython, no fastmath, so every operation
+is a correctly rounded IEEE-754 double operation with round-to-nearest-even) and can be called from
+Python and from other jitted functions.
+
+Also here: :func:`circumcenter` and :func:`incenter`, plain floating point helpers for the mesher.
+
+References
+----------
+J. R. Shewchuk, "Adaptive precision floating-point arithmetic and fast robust geometric predicates",
+Discrete & Computational Geometry 18(3):305-363, 1997.
+
+T. J. Dekker, "A floating-point technique for extending the available precision", Numerische
+Mathematik 18:224-242, 1971.
+
+S. Boldo, "Pitfalls of a full floating-point proof: example on the formal proof of the Veltkamp/Dekker
+algorithms", IJCAR 2006 (conditions under which Dekker's product stays exact near underflow).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
 
 from ._jit import jit
+
+# ---------------------------------------------------------------------------------------------------------
+# constants
+
+_EPS = 2.0**-53  # unit roundoff of binary64 with round-to-nearest
+_SPLITTER = 2.0**27 + 1.0  # Dekker/Veltkamp splitter for a 53-bit significand
+# Filter coefficients. With gamma_n = n*eps/(1 - n*eps): the pre-rounding determinant is off by at most
+# gamma_3 (orient2d) or gamma_10 (incircle) times the true permanent; allowing for the rounding of the
+# computed permanent (gamma_4, gamma_11), of the bound and of the final operation, orient2d needs about
+# 3*eps + 30*eps**2 and incircle about 10*eps + 240*eps**2. The values below are larger, and exactly
+# representable.
+_ORIENT_COEF = (3.0 + 64.0 * _EPS) * _EPS
+_INCIRCLE_COEF = (10.0 + 256.0 * _EPS) * _EPS
+# Absolute guard for gradual underflow: each underflowing product is off by at most 2**-1075 in absolute
+# terms; in incircle those errors are multiplied by the lifts, hence the guard scaled by (1 + sum of lifts).
+_UNDERFLOW_GUARD = 2.0**-1022  # smallest normal double; subnormal constants would slow the fast path
+_TINY = 5e-324  # smallest positive subnormal, returned for nonzero determinants below the double range
+
+# Stage 2 limits: after scaling by 2**s, every value of degree k in the differences stays below
+# 2**(960 + small) and is a multiple of 2**-960, so nothing overflows (Dekker's split included) and
+# nothing is subnormal.
+_EXP_LIMIT = 960
+_NO_SCALE = 1 << 30  # returned by _differences: stage 2 cannot take the input
+_ALL_ZERO = -(1 << 30)  # returned by _differences: every difference is zero
+
+_LIMB_BITS = 30
+_LIMB_MASK = (1 << _LIMB_BITS) - 1
+
+
+def _monomial_table(n):
+    """Monomials of the n x n determinant with rows (x_i, y_i, [x_i**2 + y_i**2,] 1).
+
+    Returns ``(factors, signs)``: ``factors[j]`` holds up to four indices into the coordinate vector
+    ``(x_0, y_0, x_1, y_1, ...)`` (-1 = no factor), ``signs[j]`` is +-1.
+
+    Notes
+    -----
+    n = 3 gives the 6 degree-2 monomials of orient2d, n = 4 the 48 degree-4 monomials of incircle (the
+    lift column splits each permutation term in two). Built once at import; numba freezes the arrays as
+    constants.
+    """
+    factors = []
+    signs = []
+    for perm in itertools.permutations(range(n)):
+        inversions = sum(1 for i in range(n) for j in range(i + 1, n) if perm[i] > perm[j])
+        sign = -1 if inversions % 2 else 1
+        # row i takes column perm[i]; columns: 0 = x, 1 = y, (2 = lift,) last = 1
+        choices = [[]]
+        for row, col in enumerate(perm):
+            if col == 0:
+                options = [[2 * row]]
+            elif col == 1:
+                options = [[2 * row + 1]]
+            elif col == 2 and n == 4:
+                options = [[2 * row, 2 * row], [2 * row + 1, 2 * row + 1]]
+            else:
+                options = [[]]
+            choices = [c + o for c in choices for o in options]
+        for c in choices:
+            factors.append(c + [-1] * (4 - len(c)))
+            signs.append(sign)
+    return np.array(factors, dtype=np.int64), np.array(signs, dtype=np.int64)
+
+
+_ORIENT_MONOMIALS, _ORIENT_SIGNS = _monomial_table(3)
+_INCIRCLE_MONOMIALS, _INCIRCLE_SIGNS = _monomial_table(4)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# error-free transformations
+
+
+@jit
+def _two_sum(a, b):
+    """``(x, y)`` with ``x = fl(a + b)`` and ``x + y = a + b`` exactly.
+
+    Notes
+    -----
+    Knuth's branch-free two-sum; exact for any finite a, b whose sum does not overflow (gradual
+    underflow cannot make an addition inexact).
+    """
+    x = a + b
+    bv = x - a
+    av = x - bv
+    return x, (a - av) + (b - bv)
+
+
+@jit
+def _fast_two_sum(a, b):
+    """``(x, y)`` with ``x = fl(a + b)`` and ``x + y = a + b``, valid when ``|a| >= |b|`` (or a == 0).
+
+    Notes
+    -----
+    Dekker's three-operation version; used only where the magnitude order is guaranteed (Shewchuk's
+    scale-expansion and compress).
+    """
+    x = a + b
+    return x, b - (x - a)
+
+
+@jit
+def _two_diff(a, b):
+    """``(x, y)`` with ``x = fl(a - b)`` and ``x + y = a - b`` exactly.
+
+    Notes
+    -----
+    Exact whenever ``a - b`` does not overflow; the caller checks that ``x`` is finite.
+    """
+    x = a - b
+    bv = a - x
+    av = x + bv
+    return x, (a - av) + (bv - b)
+
+
+@jit
+def _split(a):
+    """``(hi, lo)`` with ``hi + lo = a``, each fitting in 26 significant bits (Veltkamp/Dekker).
+
+    Notes
+    -----
+    Requires ``|a| * (2**27 + 1)`` not to overflow; the exact stage keeps all split values far below.
+    """
+    c = _SPLITTER * a
+    big = c - a
+    hi = c - big
+    return hi, a - hi
+
+
+@jit
+def _two_product_split(a, b, bhi, blo):
+    """``(x, y)`` with ``x = fl(a * b)`` and ``x + y = a * b`` exactly, ``b`` already split.
+
+    Notes
+    -----
+    Dekker's product with plain multiplications and subtractions (no fused multiply-add: the
+    generated code is checked not to contract these operations). Exact when no intermediate
+    overflows or underflows, which the exact stage guarantees by scaling.
+    """
+    x = a * b
+    ahi, alo = _split(a)
+    err = x - ahi * bhi
+    err = err - alo * bhi
+    err = err - ahi * blo
+    return x, alo * blo - err
+
+
+@jit
+def _two_product(a, b):
+    """``(x, y)`` with ``x = fl(a * b)`` and ``x + y = a * b`` exactly.
+
+    Notes
+    -----
+    See :func:`_two_product_split`.
+    """
+    bhi, blo = _split(b)
+    return _two_product_split(a, b, bhi, blo)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# expansion arithmetic
+#
+# An expansion is a run ``w[off : off + n]`` of one float64 workspace: nonoverlapping components in
+# increasing magnitude, zeros eliminated, n = 0 meaning 0.0. Keeping every expansion in one array, passed
+# with offsets, keeps the exact stage to one allocation and few array-passing calls.
+
+
+@jit
+def _scale_expansion(w, e0, elen, b, h0):
+    """``w[h0:] = w[e0 : e0 + elen] * b`` exactly; returns the length (at most ``2 * elen``).
+
+    Notes
+    -----
+    Shewchuk's Scale-Expansion with zero elimination: nonoverlapping in, nonoverlapping out. Zero
+    components of the input are skipped. The two runs must not overlap.
+    """
+    if b == 0.0:
+        return 0
+    bhi, blo = _split(b)
+    hlen = 0
+    q = 0.0
+    first = True
+    for i in range(elen):
+        a = w[e0 + i]
+        if a == 0.0:
+            continue
+        p_hi, p_lo = _two_product_split(a, b, bhi, blo)
+        if first:
+            first = False
+            q = p_hi
+            if p_lo != 0.0:
+                w[h0 + hlen] = p_lo
+                hlen += 1
+            continue
+        q, err = _two_sum(q, p_lo)
+        if err != 0.0:
+            w[h0 + hlen] = err
+            hlen += 1
+        q, err = _fast_two_sum(p_hi, q)
+        if err != 0.0:
+            w[h0 + hlen] = err
+            hlen += 1
+    if q != 0.0:
+        w[h0 + hlen] = q
+        hlen += 1
+    return hlen
+
+
+@jit
+def _compress(w, off, n):
+    """Compress the expansion ``w[off : off + n]`` in place; returns the new length.
+
+    Notes
+    -----
+    Shewchuk's Compress: a downward pass of fast-two-sums collects the running sums at the top of
+    the run, an upward pass renormalizes them. The value is unchanged, the output is nonoverlapping
+    and its largest component approximates the whole value to within about one ulp.
+    """
+    if n <= 1:
+        return n
+    bottom = n - 1
+    q = w[off + bottom]
+    for i in range(n - 2, -1, -1):
+        s, err = _fast_two_sum(q, w[off + i])
+        if err != 0.0:
+            w[off + bottom] = s
+            bottom -= 1
+            q = err
+        else:
+            q = s
+    top = 0
+    for i in range(bottom + 1, n):
+        s, err = _fast_two_sum(w[off + i], q)
+        if err != 0.0:
+            w[off + top] = err
+            top += 1
+        q = s
+    if q != 0.0:
+        w[off + top] = q
+        top += 1
+    return top
+
+
+@jit
+def _mul_acc(w, e0, elen, f0, flen, o0, olen, t0, sign):
+    """``out += sign * e * f`` exactly, ``out = w[o0 : o0 + olen]``; returns the new (compressed) length.
+
+    Notes
+    -----
+    For each component of ``f``: a scale-expansion of ``e`` into the scratch run at ``t0`` (``2 * elen``
+    slots), each of its components added to ``out`` by Shewchuk's Grow-Expansion (nonoverlapping in,
+    nonoverlapping out, exact), then ``out`` compressed. ``out`` needs
+    ``olen + 2 * elen * flen`` slots in the worst case. ``sign`` is +1.0 or -1.0 (negating a factor is
+    exact).
+    """
+    for j in range(flen):
+        b = sign * w[f0 + j]
+        if b == 0.0:
+            continue
+        tlen = _scale_expansion(w, e0, elen, b, t0)
+        for i in range(tlen):
+            # Grow-Expansion (zero-eliminating) of out by w[t0 + i], inline: the hot loop of stage 2.
+            # In place is safe: component k is read before any write at an index <= k.
+            q = w[t0 + i]
+            m = 0
+            for k in range(olen):
+                q, err = _two_sum(q, w[o0 + k])
+                if err != 0.0:
+                    w[o0 + m] = err
+                    m += 1
+            if q != 0.0:
+                w[o0 + m] = q
+                m += 1
+            olen = m
+        olen = _compress(w, o0, olen)
+    return olen
+
+
+@jit
+def _differences(w, npairs, degree):
+    """Scale the exact differences ``w[2i] (tail), w[2i + 1] (head)`` by a power of two, in place.
+
+    Returns ``s`` (the differences are now ``2**s`` times the true ones), ``_ALL_ZERO`` if every
+    difference is zero, or ``_NO_SCALE`` if stage 2 cannot take the input (overflowed difference, or
+    exponent spread too wide).
+
+    Notes
+    -----
+    ``frexp`` gives ``|v| < 2**e`` and ``v`` a multiple of ``2**(e - 53)`` (also for subnormals, whose
+    true granularity 2**-1074 is coarser), hence ``emax`` and ``emin`` below. The polynomial has degree
+    ``degree`` in the differences; ``s`` must give ``degree * (emax + s) <= 960`` (no overflow, Dekker's
+    split included) and ``degree * (emin + s) >= -960`` (every intermediate value a multiple of
+    ``2**-960``, so nothing is subnormal and all error-free transformations are exact). Among the
+    admissible ``s`` the one bringing the largest difference nearest to 1. Scaling by ``ldexp`` is
+    then exact. Zero tails are kept (as zeros) and skipped by the arithmetic.
+    """
+    emax = -100000
+    emin = 100000
+    for i in range(2 * npairs):
+        v = w[i]
+        if not math.isfinite(v):
+            return _NO_SCALE
+        if v != 0.0:
+            e = math.frexp(v)[1]
+            emax = max(emax, e)
+            emin = min(emin, e - 53)
+    if emax < emin:
+        return _ALL_ZERO
+    s_lo = -(_EXP_LIMIT // degree) - emin
+    s_hi = _EXP_LIMIT // degree - emax
+    if s_lo > s_hi:
+        return _NO_SCALE
+    s = -emax
+    s = max(s, s_lo)
+    s = min(s, s_hi)
+    for i in range(2 * npairs):
+        w[i] = math.ldexp(w[i], s)
+    return s
+
+
+@jit
+def _finish(top, shift):
+    """The approximate determinant ``top * 2**shift``, nonzero when ``top`` is nonzero.
+
+    Notes
+    -----
+    ``ldexp`` rounds and saturates: overflow gives +-inf, an underflow to zero is replaced by +-5e-324 so
+    that the sign survives.
+    """
+    if top == 0.0:
+        return 0.0
+    v = math.ldexp(top, shift)
+    if v == 0.0:
+        return math.copysign(_TINY, top)
+    return v
+
+
+# ---------------------------------------------------------------------------------------------------------
+# stage 3: big integers in base 2**30 (int64 limbs)
+
+
+@jit
+def _limbs_mul_small(prod, plen, m, tmp):
+    """``prod[:plen] *= m`` for ``0 < m < 2**53``; returns the new length.
+
+    Notes
+    -----
+    Schoolbook product against the two limbs of ``m``; every partial product is below 2**60 and every
+    column sum below 2**33, so int64 never overflows. ``prod`` and ``tmp`` need ``plen + 2`` slots.
+    """
+    lo = m & _LIMB_MASK
+    hi = m >> _LIMB_BITS
+    for i in range(plen + 2):
+        tmp[i] = 0
+    for i in range(plen):
+        a = prod[i]
+        p = a * lo
+        tmp[i] += p & _LIMB_MASK
+        tmp[i + 1] += p >> _LIMB_BITS
+        p = a * hi
+        tmp[i + 1] += p & _LIMB_MASK
+        tmp[i + 2] += p >> _LIMB_BITS
+    carry = 0
+    n = plen + 2
+    for i in range(n):
+        v = tmp[i] + carry
+        prod[i] = v & _LIMB_MASK
+        carry = v >> _LIMB_BITS
+    while n > 1 and prod[n - 1] == 0:
+        n -= 1
+    return n
+
+
+@jit
+def _limbs_normalize(acc):
+    """Propagate carries so that every limb of the nonnegative ``acc`` is below 2**30.
+
+    Notes
+    -----
+    The accumulator is sized so that the final carry is zero.
+    """
+    carry = 0
+    for i in range(acc.shape[0]):
+        v = acc[i] + carry
+        acc[i] = v & _LIMB_MASK
+        carry = v >> _LIMB_BITS
+
+
+@jit
+def _bigint_determinant(vals, factors, signs):
+    """Exact determinant of the monomial table over the coordinates ``vals``, as an approximate double.
+
+    Notes
+    -----
+    Each coordinate is ``m * 2**e`` with an integer ``|m| < 2**53`` (``frexp``). A monomial is then an
+    integer times ``2**(sum of e)``; positive and negative monomials are accumulated separately at their
+    bit offsets above ``degree * min(e)`` and compared limb by limb. The magnitude is taken from the top
+    three limbs of the difference. Works for every finite input; slow (allocates), used only when
+    stage 2 cannot scale the input.
+    """
+    n = vals.shape[0]
+    degree = 0
+    for k in range(factors.shape[1]):
+        if factors[0, k] >= 0:
+            degree += 1
+    mant = np.zeros(n, np.int64)
+    expo = np.zeros(n, np.int64)
+    emin = 1 << 20
+    emax = -(1 << 20)
+    for i in range(n):
+        v = vals[i]
+        if v != 0.0:
+            f, e = math.frexp(v)
+            mant[i] = np.int64(f * 9007199254740992.0)  # f * 2**53 is an integer
+            expo[i] = e - 53
+            emin = min(emin, e - 53)
+            emax = max(emax, e - 53)
+    if emax < emin:
+        return 0.0
+    base = degree * emin
+    nlimbs = (degree * (emax - emin) + 53 * degree) // _LIMB_BITS + 16
+    pos = np.zeros(nlimbs, np.int64)
+    neg = np.zeros(nlimbs, np.int64)
+    prod = np.zeros(16, np.int64)
+    tmp = np.zeros(16, np.int64)
+    for j in range(factors.shape[0]):
+        sgn = signs[j]
+        esum = 0
+        plen = np.intp(1)
+        prod[0] = 1
+        zero = False
+        for k in range(factors.shape[1]):
+            idx = factors[j, k]
+            if idx < 0:
+                continue
+            m = mant[idx]
+            if m == 0:
+                zero = True
+                break
+            if m < 0:
+                sgn = -sgn
+                m = -m
+            esum += expo[idx]
+            plen = _limbs_mul_small(prod, plen, m, tmp)
+        if zero:
+            continue
+        off = esum - base
+        q = off // _LIMB_BITS
+        r = off % _LIMB_BITS
+        acc = pos if sgn > 0 else neg
+        for i in range(plen):
+            w = prod[i] << r
+            acc[q + i] += w & _LIMB_MASK
+            acc[q + i + 1] += w >> _LIMB_BITS
+    _limbs_normalize(pos)
+    _limbs_normalize(neg)
+    sign = 0
+    for i in range(nlimbs - 1, -1, -1):
+        if pos[i] != neg[i]:
+            sign = 1 if pos[i] > neg[i] else -1
+            break
+    if sign == 0:
+        return 0.0
+    big = pos if sign > 0 else neg
+    small = neg if sign > 0 else pos
+    borrow = 0
+    top = 0
+    for i in range(nlimbs):
+        v = big[i] - small[i] - borrow
+        if v < 0:
+            v += 1 << _LIMB_BITS
+            borrow = 1
+        else:
+            borrow = 0
+        big[i] = v
+        if v != 0:
+            top = i
+    approx = 0.0
+    lowest = top - 2 if top >= 2 else 0
+    for i in range(top, lowest - 1, -1):
+        approx = approx * 1073741824.0 + np.float64(big[i])
+    return _finish(sign * approx, _LIMB_BITS * lowest + base)
+
+
+@jit
+def _orient2d_bigint(ax, ay, bx, by, cx, cy):
+    """Stage 3 of :func:`orient2d`: exact integer evaluation for any finite input.
+
+    Notes
+    -----
+    The 3 x 3 determinant with rows (x, y, 1) expanded into 6 monomials of the raw coordinates.
+    """
+    vals = np.empty(6, np.float64)
+    vals[0] = ax
+    vals[1] = ay
+    vals[2] = bx
+    vals[3] = by
+    vals[4] = cx
+    vals[5] = cy
+    return _bigint_determinant(vals, _ORIENT_MONOMIALS, _ORIENT_SIGNS)
+
+
+@jit
+def _incircle_bigint(ax, ay, bx, by, cx, cy, dx, dy):
+    """Stage 3 of :func:`incircle`: exact integer evaluation for any finite input.
+
+    Notes
+    -----
+    The 4 x 4 determinant with rows (x, y, x**2 + y**2, 1), which equals the 3 x 3 determinant of the
+    differences to d, expanded into 48 monomials of degree four in the raw coordinates.
+    """
+    vals = np.empty(8, np.float64)
+    vals[0] = ax
+    vals[1] = ay
+    vals[2] = bx
+    vals[3] = by
+    vals[4] = cx
+    vals[5] = cy
+    vals[6] = dx
+    vals[7] = dy
+    return _bigint_determinant(vals, _INCIRCLE_MONOMIALS, _INCIRCLE_SIGNS)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# stage 2: exact expansion arithmetic
+
+
+@jit
+def _orient2d_exact(ax, ay, bx, by, cx, cy):
+    """Exact :func:`orient2d` (stages 2 and 3), for inputs the filter cannot decide.
+
+    Notes
+    -----
+    ``acx, bcy, acy, bcx`` as exact two-term expansions from :func:`_two_diff`, scaled by ``2**s``
+    (:func:`_differences`), then ``acx * bcy - acy * bcx`` in expansion arithmetic (at most 16
+    components). Falls back to :func:`_orient2d_bigint` when a difference overflows or no ``s`` fits.
+    Workspace: 8 slots of differences, 4 of scratch, 16 of result.
+    """
+    if not (
+        math.isfinite(ax)
+        and math.isfinite(ay)
+        and math.isfinite(bx)
+        and math.isfinite(by)
+        and math.isfinite(cx)
+        and math.isfinite(cy)
+    ):
+        return math.nan
+    w = np.empty(28, np.float64)
+    w[1], w[0] = _two_diff(ax, cx)
+    w[3], w[2] = _two_diff(by, cy)
+    w[5], w[4] = _two_diff(ay, cy)
+    w[7], w[6] = _two_diff(bx, cx)
+    s = _differences(w, np.intp(4), np.intp(2))
+    if s == _ALL_ZERO:
+        return 0.0
+    if s == _NO_SCALE:
+        return _orient2d_bigint(ax, ay, bx, by, cx, cy)
+    # offsets typed as plain np.intp, not literals, so that numba compiles one version of each helper
+    two, out, tmp = np.intp(2), np.intp(12), np.intp(8)
+    n = _mul_acc(w, np.intp(0), two, two, two, out, np.intp(0), tmp, 1.0)
+    n = _mul_acc(w, np.intp(4), two, np.intp(6), two, out, n, tmp, -1.0)
+    if n == 0:
+        return 0.0
+    return _finish(w[out + n - 1], -2 * s)
+
+
+@jit
+def _incircle_exact(ax, ay, bx, by, cx, cy, dx, dy):
+    """Exact :func:`incircle` (stages 2 and 3), for inputs the filter cannot decide.
+
+    Notes
+    -----
+    The six differences to d as exact two-term expansions, scaled by ``2**s`` (:func:`_differences`);
+    then ``alift * (bdx*cdy - cdx*bdy) + blift * (cdx*ady - adx*cdy) + clift * (adx*bdy - bdx*ady)`` in
+    expansion arithmetic, each lift and minor compressed before the product, the three products
+    accumulated into one expansion. Worst-case lengths (no benefit from compression): 16 per lift or
+    minor, 1536 for the sum; in practice a handful of components. Falls back to
+    :func:`_incircle_bigint` when a difference overflows or no ``s`` fits.
+    """
+    if not (
+        math.isfinite(ax)
+        and math.isfinite(ay)
+        and math.isfinite(bx)
+        and math.isfinite(by)
+        and math.isfinite(cx)
+        and math.isfinite(cy)
+        and math.isfinite(dx)
+        and math.isfinite(dy)
+    ):
+        return math.nan
+    # workspace: 0..11 differences (tail, head) of adx, ady, bdx, bdy, cdx, cdy; 12 lift; 28 minor;
+    # 44 scratch (32); 76 the determinant (1536)
+    w = np.empty(76 + 1536, np.float64)
+    w[1], w[0] = _two_diff(ax, dx)
+    w[3], w[2] = _two_diff(ay, dy)
+    w[5], w[4] = _two_diff(bx, dx)
+    w[7], w[6] = _two_diff(by, dy)
+    w[9], w[8] = _two_diff(cx, dx)
+    w[11], w[10] = _two_diff(cy, dy)
+    s = _differences(w, np.intp(6), np.intp(4))
+    if s == _ALL_ZERO:
+        return 0.0
+    if s == _NO_SCALE:
+        return _incircle_bigint(ax, ay, bx, by, cx, cy, dx, dy)
+    # offsets typed as plain np.intp, not literals, so that numba compiles one version of each helper
+    two, zero = np.intp(2), np.intp(0)
+    lift, minor, tmp, det = np.intp(12), np.intp(28), np.intp(44), np.intp(76)
+    n = zero
+    for k in range(3):
+        # k = 0: alift * (bdx*cdy - cdx*bdy); 1: blift * (cdx*ady - adx*cdy); 2: clift * (adx*bdy - bdx*ady)
+        i = 4 * k
+        j = 4 * ((k + 1) % 3)
+        h = 4 * ((k + 2) % 3)
+        ln = _mul_acc(w, i, two, i, two, lift, zero, tmp, 1.0)
+        ln = _mul_acc(w, i + 2, two, i + 2, two, lift, ln, tmp, 1.0)
+        mn = _mul_acc(w, j, two, h + 2, two, minor, zero, tmp, 1.0)
+        mn = _mul_acc(w, h, two, j + 2, two, minor, mn, tmp, -1.0)
+        n = _mul_acc(w, lift, ln, minor, mn, det, n, tmp, 1.0)
+    if n == 0:
+        return 0.0
+    return _finish(w[det + n - 1], -4 * s)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# public predicates
 
 
 @jit
 def orient2d(ax, ay, bx, by, cx, cy):
-    """> 0 if a, b, c turn counter-clockwise, < 0 clockwise, 0 collinear."""
-    return (ax - cx) * (by - cy) - (ay - cy) * (bx - cx)
+    """Orientation of the triangle a, b, c: > 0 counter-clockwise, < 0 clockwise, 0.0 collinear.
+
+    Parameters
+    ----------
+    ax, ay, bx, by, cx, cy : float
+        Coordinates of a, b, c (converted to float64).
+
+    Returns
+    -------
+    float
+        ``(ax - cx) * (by - cy) - (ay - cy) * (bx - cx)`` (twice the signed area) with the exact sign;
+        exactly ``0.0`` iff the points are collinear. NaN for non-finite input.
+
+    Notes
+    -----
+    Filter: ``|det| > (3 + 64 eps) eps (|detleft| + |detright|) + 2**-1022`` decides the sign with 4
+    subtractions, 2 multiplications and no allocation; otherwise :func:`_orient2d_exact`. The filter
+    gives up on overflow (the bound is then inf or NaN) and near underflow (the absolute guard), so the
+    sign is exact for every finite input.
+    """
+    ax = float(ax)
+    ay = float(ay)
+    bx = float(bx)
+    by = float(by)
+    cx = float(cx)
+    cy = float(cy)
+    detleft = (ax - cx) * (by - cy)
+    detright = (ay - cy) * (bx - cx)
+    det = detleft - detright
+    errbound = _ORIENT_COEF * (abs(detleft) + abs(detright)) + _UNDERFLOW_GUARD
+    if det > errbound or -det > errbound:
+        return det
+    return _orient2d_exact(ax, ay, bx, by, cx, cy)
 
 
 @jit
 def incircle(ax, ay, bx, by, cx, cy, dx, dy):
-    """> 0 if d lies inside the circle through the counter-clockwise a, b, c; < 0 outside; 0 on it."""
+    """In-circle test: > 0 if d is strictly inside the circle through the counter-clockwise a, b, c.
+
+    Parameters
+    ----------
+    ax, ay, bx, by, cx, cy : float
+        Coordinates of a, b, c (converted to float64).
+    dx, dy : float
+        Coordinates of the query point d.
+
+    Returns
+    -------
+    float
+        The lifted determinant of the differences to d with the exact sign: > 0 inside, < 0 outside,
+        exactly ``0.0`` iff a, b, c, d are cocircular (for counter-clockwise a, b, c; the sign flips for
+        clockwise). NaN for non-finite input.
+
+    Notes
+    -----
+    Filter: ``|det| > (10 + 256 eps) eps * permanent + 2**-1022 * (1 + alift + blift + clift)``, where the
+    permanent is the determinant expression with absolute values of the 2 x 2 minors' products. The
+    second term bounds the absolute error of underflowing products, which the lifts amplify. Otherwise
+    :func:`_incircle_exact`. No allocation on the filtered path.
+    """
+    ax = float(ax)
+    ay = float(ay)
+    bx = float(bx)
+    by = float(by)
+    cx = float(cx)
+    cy = float(cy)
+    dx = float(dx)
+    dy = float(dy)
     adx = ax - dx
-    ady = ay - dy
     bdx = bx - dx
-    bdy = by - dy
     cdx = cx - dx
+    ady = ay - dy
+    bdy = by - dy
     cdy = cy - dy
+
+    bdxcdy = bdx * cdy
+    cdxbdy = cdx * bdy
     alift = adx * adx + ady * ady
+
+    cdxady = cdx * ady
+    adxcdy = adx * cdy
     blift = bdx * bdx + bdy * bdy
+
+    adxbdy = adx * bdy
+    bdxady = bdx * ady
     clift = cdx * cdx + cdy * cdy
-    return alift * (bdx * cdy - cdx * bdy) + blift * (cdx * ady - adx * cdy) + clift * (adx * bdy - bdx * ady)
+
+    det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady)
+    permanent = (
+        (abs(bdxcdy) + abs(cdxbdy)) * alift
+        + (abs(cdxady) + abs(adxcdy)) * blift
+        + (abs(adxbdy) + abs(bdxady)) * clift
+    )
+    errbound = _INCIRCLE_COEF * permanent + _UNDERFLOW_GUARD * (1.0 + (alift + blift + clift))
+    if det > errbound or -det > errbound:
+        return det
+    return _incircle_exact(ax, ay, bx, by, cx, cy, dx, dy)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# floating-point helpers for the mesher
+
+
+@jit
+def circumcenter(ax, ay, bx, by, cx, cy):
+    """Circumcenter ``(x, y)`` of the triangle a, b, c.
+
+    Parameters
+    ----------
+    ax, ay, bx, by, cx, cy : float
+        Coordinates of the three corners.
+
+    Returns
+    -------
+    (float, float)
+        The point equidistant from a, b and c; non-finite (inf or NaN) when a, b, c are collinear.
+
+    Notes
+    -----
+    Computed as ``a + u`` with ``u`` from the differences to a (so a large common translation costs no
+    accuracy in ``u``) and the denominator ``2 * orient2d(a, b, c)``, whose sign is exact and whose value
+    is accurate to a few ulps whenever the filter decides. Plain floating point otherwise: the relative
+    error grows like the condition number (circumradius over the shortest altitude).
+    """
+    ax = float(ax)
+    ay = float(ay)
+    bax = float(bx) - ax
+    bay = float(by) - ay
+    cax = float(cx) - ax
+    cay = float(cy) - ay
+    b2 = bax * bax + bay * bay
+    c2 = cax * cax + cay * cay
+    d = 2.0 * orient2d(ax, ay, bx, by, cx, cy)
+    ux = (cay * b2 - bay * c2) / d
+    uy = (bax * c2 - cax * b2) / d
+    return ax + ux, ay + uy
+
+
+@jit
+def incenter(ax, ay, bx, by, cx, cy):
+    """Incenter ``(x, y)`` of the triangle a, b, c (the centre of its inscribed circle).
+
+    Parameters
+    ----------
+    ax, ay, bx, by, cx, cy : float
+        Coordinates of the three corners.
+
+    Returns
+    -------
+    (float, float)
+        ``(la * a + lb * b + lc * c) / (la + lb + lc)`` with ``la = |bc|``, ``lb = |ca|``, ``lc = |ab|``;
+        NaN when the three points coincide.
+
+    Notes
+    -----
+    Evaluated as ``a + (lb * (b - a) + lc * (c - a)) / (la + lb + lc)`` so that a common translation costs
+    no accuracy; side lengths by ``math.hypot`` (no overflow or underflow of the squares). Plain floating
+    point; for a degenerate (collinear, not coincident) triangle it returns a point on the segment.
+    """
+    ax = float(ax)
+    ay = float(ay)
+    bax = float(bx) - ax
+    bay = float(by) - ay
+    cax = float(cx) - ax
+    cay = float(cy) - ay
+    la = math.hypot(float(cx) - float(bx), float(cy) - float(by))
+    lb = math.hypot(cax, cay)
+    lc = math.hypot(bax, bay)
+    p = la + lb + lc
+    return ax + (lb * bax + lc * cax) / p, ay + (lb * bay + lc * cay) / p
