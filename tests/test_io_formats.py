@@ -51,12 +51,18 @@ def test_pyvista_reads_vtu_face_id(tmp_path):
     assert (fid >= 0).sum() == sm.n_triangles
 
 
-def test_ascii_vtk_has_no_numpy_reprs(tmp_path):
+@pytest.mark.parametrize(
+    "name, options",
+    [("c.vtk", {"binary": False}), ("c.vtu", {"binary": False}), ("c.xdmf", {"data_format": "XML"})],
+)
+def test_ascii_meshio_formats_have_no_numpy_reprs(tmp_path, name, options):
+    if name.endswith(".xdmf"):
+        pytest.importorskip("h5py")
     sm = cube_surface(2)
-    sm.write(tmp_path / "c.vtk", binary=False)
-    text = (tmp_path / "c.vtk").read_text()
-    assert "np." not in text
-    mm = meshio.read(tmp_path / "c.vtk")
+    sm.write(tmp_path / name, **options)
+    assert [p.name for p in tmp_path.iterdir()] == [name]  # XML data: no .h5 companion
+    assert "np." not in (tmp_path / name).read_text()
+    mm = meshio.read(tmp_path / name)
     np.testing.assert_array_equal(mm.cell_data["face_id"][0], sm.face_ids)
 
 

@@ -38,6 +38,7 @@ __all__ = [
     "MeshFileError",
     "formats",
     "read",
+    "read_meshio",
     "to_meshio",
     "to_pyvista",
     "to_trimesh",
