@@ -38,12 +38,26 @@ def _one_line_error(capsys):
 def test_mesh_step_writes_every_output_and_the_quality_table(tmp_path, plate_step, capsys):
     step, _ = plate_step
     msh, vtu, png = tmp_path / "p.msh", tmp_path / "p.vtu", tmp_path / "p.png"
-    rc = main(["mesh", str(step), "--size", "2", "-o", str(msh), "-o", str(vtu), "--plot", str(png)])
+    hist = tmp_path / "q.svg"
+    argv = [
+        "mesh",
+        str(step),
+        "--size",
+        "2",
+        "-o",
+        str(msh),
+        "-o",
+        str(vtu),
+        "--plot",
+        str(png),
+        "--histogram",
+    ]
+    rc = main([*argv, str(hist)])
     out, err = capsys.readouterr()
     assert rc == 0, err
     for row in ("CAD faces meshed", "triangles", "min angle", "gamma mean", "wrote"):
         assert row in out
-    assert msh.is_file() and vtu.is_file() and png.is_file()
+    assert msh.is_file() and vtu.is_file() and png.is_file() and hist.read_text().lstrip().startswith("<?xml")
     import delvor
 
     sm = delvor.read(msh)

@@ -3,7 +3,7 @@
 ::
 
     delvor mesh INPUT --size S [--min-size H] [--grading G] [--curvature DEG] [--faces planar|0,3,5]
-                      -o OUTPUT [-o OUTPUT ...] [--plot PNG] [--msh-version 4.1|2.2]
+                      -o OUTPUT [-o OUTPUT ...] [--plot PNG] [--histogram PNG] [--msh-version 4.1|2.2]
     delvor demo [--size S]          # a built-in bracket -> demo.msh, demo.vtu, demo.png in the current folder
     delvor info FILE                # quality report of any mesh file meshio reads
 
@@ -303,7 +303,7 @@ def _surface_rows(sm) -> list[tuple[str, str]]:
 # commands
 
 
-def _check_outputs(outputs: list[str], plot: str | None) -> list[Path]:
+def _check_outputs(outputs: list[str], plot: str | None, histogram: str | None = None) -> list[Path]:
     from .io import formats
 
     paths = []
@@ -318,14 +318,18 @@ def _check_outputs(outputs: list[str], plot: str | None) -> list[Path]:
         paths.append(p)
     if plot is not None and Path(plot).suffix.lower() not in _IMAGE_SUFFIXES:
         raise UserError(f"--plot {plot}: a picture is .png, .jpg, .bmp or .tif", code=2)
-    for p in paths + ([Path(plot)] if plot else []):
+    if histogram is not None and Path(histogram).suffix.lower() not in (".png", ".svg", ".pdf", ".jpg"):
+        raise UserError(f"--histogram {histogram}: a chart is .png, .svg, .pdf or .jpg", code=2)
+    for p in paths + [Path(x) for x in (plot, histogram) if x]:
         folder = p.parent if str(p.parent) else Path(".")
         if not folder.is_dir():
             raise UserError(f"cannot write {p}: folder {folder} does not exist")
     return paths
 
 
-def _write_all(sm, paths: list[Path], plot: str | None, msh_version: str | None) -> list[str]:
+def _write_all(
+    sm, paths: list[Path], plot: str | None, msh_version: str | None, histogram: str | None = None
+) -> list[str]:
     """Write every output; on any failure remove the ones this run wrote and re-raise."""
     written: list[Path] = []
     notes = []
@@ -344,6 +348,12 @@ def _write_all(sm, paths: list[Path], plot: str | None, msh_version: str | None)
             sm.screenshot(plot)
             written.append(Path(plot))
             notes.append(str(plot))
+        if histogram:
+            from .io.plot import quality_histogram
+
+            quality_histogram(sm, histogram)
+            written.append(Path(histogram))
+            notes.append(str(histogram))
     except BaseException:
         for w in written:
             with contextlib.suppress(OSError):
@@ -355,7 +365,7 @@ def _write_all(sm, paths: list[Path], plot: str | None, msh_version: str | None)
 def _cmd_mesh(args) -> int:
     import delvor
 
-    paths = _check_outputs(args.output, args.plot)
+    paths = _check_outputs(args.output, args.plot, args.histogram)
     shape, what = _load(args.input)
     options = {}
     if args.min_size is not None:
@@ -370,7 +380,7 @@ def _cmd_mesh(args) -> int:
     with _face_progress(total, args.progress):
         sm = delvor.mesh(shape, args.size, **options)
     elapsed = time.perf_counter() - t0
-    notes = _write_all(sm, paths, args.plot, args.msh_version)
+    notes = _write_all(sm, paths, args.plot, args.msh_version, args.histogram)
     if not args.quiet:
         extra = [("input", what), ("size", f"{args.size:g}")] + _surface_rows(sm)
         extra.append(("time", f"{elapsed:.2f} s"))
@@ -507,6 +517,7 @@ def _parser() -> argparse.ArgumentParser:
         help="output file, format by extension (.msh .vtu .inp .stl ...); repeat for several",
     )
     m.add_argument("--plot", metavar="PNG", help="also save a picture of the mesh")
+    m.add_argument("--histogram", metavar="PNG", help="also save the quality histogram (gamma, angles)")
     m.add_argument("--msh-version", choices=["4.1", "2.2"], help="Gmsh file version (default 4.1)")
     m.add_argument(
         "--progress",
