@@ -25,7 +25,7 @@ from ..errors import CADError, InvalidFace, InvalidInput, InvalidSize, NoPlanarF
 from ..surface import SkippedFace, SurfaceMesh
 from . import occ
 from .edges import EdgeSampling, SizingOptions, edge_geometry
-from .faces import face_loops, feature_limits, loop_nodes, mesh_face, where
+from .faces import cross_face_limits, face_loops, feature_limits, loop_nodes, mesh_face, where
 
 __all__ = ["mesh", "to_shape", "NonManifold"]
 
@@ -334,6 +334,24 @@ def mesh(
             for e, lim in feature_limits(fl, geoms, sampling.grid, vertex_of, opts, reach).items():
                 sampling.limit(e, lim)
     sampling.finish(vertex_of)
+    # grade the boundary sizes across each face too (and so from face to face over shared edges)
+    passes = 0
+    caches: dict[int, dict] = {f: {} for f in loops}
+    dirty = set(loops)  # faces whose boundary sizes may have changed
+    for passes in range(1, 6):
+        changed: set[int] = set()
+        for f in sorted(dirty):
+            for e, lim in cross_face_limits(loops[f], sampling, opts, caches[f]).items():
+                sampling.limit(e, lim)
+                changed.add(e)
+        if not changed:
+            break
+        before = {e: sampling.final[e] for e in geoms}
+        sampling.finish(vertex_of)
+        moved = [e for e in geoms if np.any(sampling.final[e] < before[e] * (1.0 - 1e-3))]
+        dirty = {f for e in moved for f in maps.edge_faces[e] if f in loops}
+        if not dirty:
+            break
     timings["edge_sizing"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
@@ -445,6 +463,7 @@ def mesh(
         n_cad_edges=len(maps.edges),
         surface_types=kinds,
         collapsed_edges=sorted(collapsed),
+        sizing_passes=passes,
         warnings=warnings,
         edge_nodes=edge_nodes,
         edge_faces={e: list(maps.edge_faces[e]) for e in geoms},

@@ -26,9 +26,9 @@ from ..errors import (
     TooManyPoints,
 )
 from . import occ
-from .edges import EdgeGeometry, SizingOptions
+from .edges import EdgeGeometry, SizingOptions, place_nodes
 
-__all__ = ["FaceLoops", "face_loops", "feature_limits", "loop_nodes", "cone_size", "mesh_face", "where"]
+__all__ = ["FaceLoops", "face_loops", "feature_limits", "cross_face_limits", "loop_nodes", "cone_size", "mesh_face", "where"]
 
 
 def where(xyz) -> str:
@@ -208,6 +208,43 @@ def feature_limits(
             vals = np.interp(grid, s, np.where(finite, lim, 1e300))
             vals[vals > 1e299] = np.inf
             out[e] = np.minimum(out.get(e, np.inf), vals)
+    return out
+
+
+def cross_face_limits(fl: FaceLoops, sampling, opts: SizingOptions, cache: dict) -> dict[int, np.ndarray]:
+    """Size limits on the edges of one face from the sizes elsewhere on its boundary, across the face:
+    ``h(p) <= h(q) + alpha |p - q|`` for boundary points p, q of the face (a long edge near a refined hole
+    gets the hole's grading, as the face's interior will). Returns ``{edge id: limit on the edge's grid}``
+    where the limit is lower than the current size somewhere. ``cache`` keeps the face's 2D grid points
+    between calls."""
+    from ._field import ConeField
+
+    edges = cache.get("edges")
+    if edges is None:
+        edges = cache["edges"] = sorted({e for lp in fl.loops for e, _ in lp})
+        cache["xy"] = {e: fl.frame.to_2d(sampling.geoms[e].approx_points(sampling.grid[e])) for e in edges}
+    if not edges:
+        return {}
+    xy_of = cache["xy"]
+    src_xy, src_h, probes = [], [], []
+    for e in edges:
+        grid, h, q = sampling.grid[e], sampling.final[e], xy_of[e]
+        s = place_nodes(grid, 0.25 * h)  # sources and probes every quarter size: the cones change little
+        pts = np.stack([np.interp(s, grid, q[:, 0]), np.interp(s, grid, q[:, 1])], axis=1)
+        src_xy.append(pts)
+        src_h.append(np.interp(s, grid, h))
+        probes.append(s)
+    xy = np.concatenate(src_xy)
+    hh = np.concatenate(src_h)
+    cap = float(hh.max()) * 1.000001 + opts.min_size
+    lim_all = ConeField(xy, hh, cap, opts.alpha, opts.min_size)(xy[:, 0], xy[:, 1])
+    out = {}
+    k = 0
+    for e, s, hs in zip(edges, probes, src_h):
+        lim = lim_all[k : k + len(s)]
+        k += len(s)
+        if np.any(lim < hs * (1.0 - 1e-3)):
+            out[e] = np.interp(sampling.grid[e], s, lim)
     return out
 
 
