@@ -30,7 +30,7 @@ from .kernel.locate import insertion_order
 from .kernel.refine import RS_INSERTED, RS_REJECT_LOCATION, RS_REJECT_SHAPE, RS_REJECT_SPACING, RS_TESTED
 from .kernel.refine import refine as _refine
 from .kernel.refine import seed_queue
-from .kernel.smooth import smooth_pass
+from .kernel.smooth import cache_shapes, smooth_pass
 from .kernel.state import Workspace
 from .mesh2d import Mesh2D
 from .sizing import make_size_field
@@ -208,10 +208,16 @@ def triangulate(
     if smooth and refine and smooth_iterations > 0:
         t0 = time.perf_counter()
         ring = np.empty(256, dtype=np.int64)
+        scratch_g = np.empty(256)
+        scratch_s = np.empty(256)
+        TG = np.zeros(ws.T.shape[0])
+        TS = np.zeros(ws.T.shape[0])
         n_points = int(ws.cnt[0])
         for _ in range(smooth_iterations):
+            cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS)
             status, moved, max_move, n_stack = smooth_pass(ws.P, ws.T, ws.N, ws.VT, nb + 4, n_points, relaxation,
-                                                           sin2_min, ring, 256, ws.STK)
+                                                           sin2_min, ring, 256, ws.STK, TG, TS, scratch_g,
+                                                           scratch_s)
             if n_stack >= ws.STK.shape[0]:
                 _lawson_all(ws, nb)
             else:

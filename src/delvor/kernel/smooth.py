@@ -56,15 +56,53 @@ def star(T, N, VT, v, RING, limit):
 
 
 @jit
-def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, STK):
-    """One sweep of eq. (10) over the interior nodes; returns (status, nodes moved, max move).
+def shape_measures(ax, ay, bx, by, cx, cy):
+    """(gamma, sin^2 of the smallest angle) of a triangle; both 0 for a flat or inverted one."""
+    l0 = (bx - ax) ** 2 + (by - ay) ** 2
+    l1 = (cx - bx) ** 2 + (cy - by) ** 2
+    l2 = (ax - cx) ** 2 + (ay - cy) ** 2
+    d = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    if d <= 0.0:
+        return 0.0, 0.0
+    s0 = math.sqrt(l0)
+    s1 = math.sqrt(l1)
+    s2 = math.sqrt(l2)
+    gamma = 4.0 * d * d / ((s0 + s1 + s2) * s0 * s1 * s2)
+    if l0 <= l1 and l0 <= l2:
+        den = l1 * l2
+    elif l1 <= l2:
+        den = l0 * l2
+    else:
+        den = l0 * l1
+    return gamma, d * d / den
+
+
+@jit
+def cache_shapes(P, T, high, TG, TS):
+    """gamma and sin^2(smallest angle) of every live triangle, into TG and TS."""
+    for t in range(high):
+        a = T[t, 0]
+        if a < 0:
+            continue
+        b = T[t, 1]
+        c = T[t, 2]
+        g, sa = shape_measures(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1])
+        TG[t] = g
+        TS[t] = sa
+
+
+@jit
+def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, STK, TG, TS, NG, NS):
+    """One sweep of eq. (10) over the interior nodes; returns (status, nodes moved, max move, stack).
 
     A move is kept when no triangle around the node inverts, the worst gamma around it does not drop,
     and its smallest angle does not drop below min(its old value, the angle whose sin^2 is
-    ``sin2_floor``).
+    ``sin2_floor``). ``TG`` / ``TS`` hold every triangle's gamma and sin^2(smallest angle) (see
+    ``cache_shapes``) and are kept current as nodes move; ``NG`` / ``NS`` (as long as ``RING``) are
+    scratch for the measures at the trial position.
 
     The triangles around the moved nodes are written to ``STK`` (with repeats), for the Delaunay flips
-    that follow; the count is the fourth value returned.
+    that follow; their count is the fourth value returned.
     """
     n_stack = 0
     moved = 0
@@ -72,8 +110,6 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, 
     for v in range(n_fixed, n_points):
         n = star(T, N, VT, v, RING, limit)
         if n < 0:
-            if VT[v] >= 0 and n == -1:
-                continue
             continue
         x0 = P[v, 0]
         y0 = P[v, 1]
@@ -92,12 +128,8 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, 
             area += ai
             sx += ai * (ax + bx + cx) / 3.0  # a_i * PX^i
             sy += ai * (ay + by + cy) / 3.0
-            g = shape_gamma(ax, ay, bx, by, cx, cy)
-            if g < worst:
-                worst = g
-            sa = min_angle_sin2(ax, ay, bx, by, cx, cy)
-            if sa < worst_angle:
-                worst_angle = sa
+            worst = min(worst, TG[t])
+            worst_angle = min(worst_angle, TS[t])
         if area <= 0.0:
             continue
         xb = sx / area  # eq. (9)
@@ -116,12 +148,11 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, 
             if orient2d(xn, yn, P[a, 0], P[a, 1], P[b, 0], P[b, 1]) <= 0.0:
                 ok = False
                 break
-            g = shape_gamma(xn, yn, P[a, 0], P[a, 1], P[b, 0], P[b, 1])
-            if g < new_worst:
-                new_worst = g
-            sa = min_angle_sin2(xn, yn, P[a, 0], P[a, 1], P[b, 0], P[b, 1])
-            if sa < new_angle:
-                new_angle = sa
+            g, sa = shape_measures(xn, yn, P[a, 0], P[a, 1], P[b, 0], P[b, 1])
+            NG[q] = g
+            NS[q] = sa
+            new_worst = min(new_worst, g)
+            new_angle = min(new_angle, sa)
         if not ok or new_worst < worst or new_angle < min(worst_angle, sin2_floor):
             continue
         d = math.sqrt((xn - x0) ** 2 + (yn - y0) ** 2)
@@ -131,7 +162,10 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, 
         P[v, 1] = yn
         moved += 1
         for q in range(n):
+            t = RING[q]
+            TG[t] = NG[q]
+            TS[t] = NS[q]
             if n_stack < STK.shape[0]:
-                STK[n_stack] = RING[q]
+                STK[n_stack] = t
                 n_stack += 1
     return OK, moved, max_move, n_stack
