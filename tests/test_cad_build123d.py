@@ -327,3 +327,26 @@ def test_export_writes_a_mesh_file(tmp_path):
     sm = dvb.export(part, path, 2.0)
     assert path.is_file() and path.stat().st_size > 0
     assert sm.n_triangles > 0
+
+
+@pytest.mark.parametrize("transform", ["mirror", "rotate", "copies", "tiny", "huge"])
+def test_located_mirrored_and_scaled_parts_stay_closed(transform):
+    with BuildPart() as p:
+        Box(30, 20, 8)
+        with Locations((5, 0, 4)):
+            Box(10, 6, 4, mode=Mode.SUBTRACT)
+    part = p.part
+    size = 3.0
+    if transform == "mirror":
+        obj = part.mirror(Plane.YZ)
+    elif transform == "rotate":
+        obj = bd.Rot(30, 20, 10) * Pos(3, 4, 5) * part
+    elif transform == "copies":  # one solid placed three times: three located copies, three closed meshes
+        obj = bd.Compound([part, Pos(50, 0, 0) * part, bd.Rot(0, 0, 90) * Pos(0, 60, 0) * part])
+    else:
+        k = 1e-3 if transform == "tiny" else 1e3
+        obj, size = bd.scale(part, k), size * k
+    sm = delvor.mesh(obj, size)
+    conforming(sm, watertight=True)
+    assert sm.volume() == pytest.approx(obj.volume, rel=1e-9)
+    assert sm.quality().gamma_mean >= 0.9
