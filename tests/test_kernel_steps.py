@@ -179,17 +179,17 @@ def test_relaxation_factor_zero_leaves_nodes_where_refinement_put_them():
 
 @st.composite
 def polygon_with_holes(draw):
+    """A star-shaped outer loop (angular gaps < pi, so it is simple) and up to two polygonal holes."""
     n = draw(st.integers(6, 40))
-    angles = np.sort(np.array(draw(st.lists(st.floats(0, 2 * math.pi, exclude_max=True), min_size=n,
-                                                max_size=n, unique=True))))
-    if np.min(np.diff(np.r_[angles, angles[0] + 2 * math.pi])) < 1e-3:
-        angles = np.linspace(0, 2 * math.pi, n, endpoint=False)
+    jitter = np.array(draw(st.lists(st.floats(0.0, 0.8), min_size=n, max_size=n)))
+    angles = 2 * math.pi * (np.arange(n) + jitter) / n
     radii = np.array(draw(st.lists(st.floats(0.6, 1.0), min_size=n, max_size=n)))
     outer = np.c_[radii * np.cos(angles), radii * np.sin(angles)]
+    # every outer edge stays farther than 0.35 from the origin; the holes stay within 0.27 of it
     holes = []
     for k in range(draw(st.integers(0, 2))):
-        cx = -0.25 + 0.5 * k
-        r = draw(st.floats(0.05, 0.15))
+        cx = -0.15 + 0.3 * k
+        r = draw(st.floats(0.03, 0.12))
         m = draw(st.integers(3, 12))
         t = np.linspace(0, 2 * math.pi, m, endpoint=False) + draw(st.floats(0, 1))
         holes.append(np.c_[cx + r * np.cos(t), r * np.sin(t)])
