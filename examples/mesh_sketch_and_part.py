@@ -57,13 +57,11 @@ def bracket():
         extrude(amount=-30)
         inner = p.edges().filter_by(Axis.Y).filter_by_position(Axis.X, 4, 6).filter_by_position(Axis.Z, 4, 6)
         fillet(inner, radius=3)
-        with BuildSketch(Plane.XY.offset(5)):
-            with Locations((38, 15)):
-                SlotOverall(18, 6)
+        with BuildSketch(Plane.XY.offset(5)), Locations((38, 15)):
+            SlotOverall(18, 6)
         extrude(amount=-5, mode=Mode.SUBTRACT)
-        with BuildSketch(Plane.YZ.offset(5)):
-            with Locations((15, 26)):
-                Circle(4)
+        with BuildSketch(Plane.YZ.offset(5)), Locations((15, 26)):
+            Circle(4)
         extrude(amount=-5, mode=Mode.SUBTRACT)
     return p.part
 

@@ -10,10 +10,6 @@ import pytest
 
 bd = pytest.importorskip("build123d")
 
-import delvor  # noqa: E402
-import delvor.build123d as dvb  # noqa: E402
-from delvor.mesh2d import triangle_quality  # noqa: E402
-
 from build123d import (  # noqa: E402
     Axis,
     Box,
@@ -35,6 +31,10 @@ from build123d import (  # noqa: E402
     fillet,
     make_face,
 )
+
+import delvor  # noqa: E402
+import delvor.build123d as dvb  # noqa: E402
+from delvor.mesh2d import triangle_quality  # noqa: E402
 
 
 def conforming(sm, *, watertight=False):
@@ -71,9 +71,8 @@ def pocketed_box():
         Box(60, 40, 12)
         with Locations((-15, 0, 6)):
             Box(16, 12, 5, mode=Mode.SUBTRACT)  # a blind rectangular pocket
-        with BuildSketch(Plane.XY.offset(-6)):
-            with Locations((15, 5)):
-                RegularPolygon(5, 6)
+        with BuildSketch(Plane.XY.offset(-6)), Locations((15, 5)):
+            RegularPolygon(5, 6)
         extrude(amount=12, mode=Mode.SUBTRACT)  # a hexagonal through hole
         with Locations((15, -12, 6)):
             Box(20, 4, 8, mode=Mode.SUBTRACT)  # a slot-like groove
@@ -121,7 +120,9 @@ def test_shared_edges_carry_identical_node_ids(pocketed):
 
 def test_face_mesh_in_its_own_frame(pocketed):
     _, sm = pocketed
-    top = max(sm.faces, key=lambda i: sm.faces[i].center().Z + (0 if sm.faces[i].normal_at().Z > 0.5 else -1e9))
+    top = max(
+        sm.faces, key=lambda i: sm.faces[i].center().Z + (0 if sm.faces[i].normal_at().Z > 0.5 else -1e9)
+    )
     m = sm.face(top)
     assert isinstance(m, delvor.Mesh2D)
     assert m.area() == pytest.approx(sm.faces[top].area, rel=1e-9)
@@ -153,13 +154,11 @@ def bracket():
         extrude(amount=-30)
         inner = p.edges().filter_by(Axis.Y).filter_by_position(Axis.X, 4, 6).filter_by_position(Axis.Z, 4, 6)
         fillet(inner, radius=3)
-        with BuildSketch(Plane.XY.offset(5)):
-            with Locations((38, 15)):
-                SlotOverall(18, 6)
+        with BuildSketch(Plane.XY.offset(5)), Locations((38, 15)):
+            SlotOverall(18, 6)
         extrude(amount=-5, mode=Mode.SUBTRACT)
-        with BuildSketch(Plane.YZ.offset(5)):
-            with Locations((15, 26)):
-                Circle(4)
+        with BuildSketch(Plane.YZ.offset(5)), Locations((15, 26)):
+            Circle(4)
         extrude(amount=-5, mode=Mode.SUBTRACT)
     return p.part
 
@@ -245,7 +244,11 @@ def test_mesh_sketch_on_another_plane():
     m = dvb.mesh_sketch(located, 2.0, plane=bd.Plane.XZ.offset(7))
     ref = dvb.mesh_sketch(sk, 2.0)
     assert m.area() == pytest.approx(ref.area(), rel=1e-9)
-    assert np.allclose(np.sort(m.points[: m.n_boundary_nodes], axis=0), np.sort(ref.points[: ref.n_boundary_nodes], axis=0), atol=1e-9)
+    assert np.allclose(
+        np.sort(m.points[: m.n_boundary_nodes], axis=0),
+        np.sort(ref.points[: ref.n_boundary_nodes], axis=0),
+        atol=1e-9,
+    )
 
 
 def test_to_2d_refuses_faces_in_several_planes(pocketed):

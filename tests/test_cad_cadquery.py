@@ -10,7 +10,7 @@ import pytest
 cq = pytest.importorskip("cadquery")
 
 import delvor  # noqa: E402
-import delvor.cadquery  # noqa: E402,F401 - registers the methods
+import delvor.cadquery  # noqa: E402 - registers the methods
 
 
 def conforming(sm, *, watertight=False):
@@ -32,8 +32,16 @@ def pocketed_block():
     return (
         cq.Workplane("XY")
         .box(40, 30, 10)
-        .faces(">Z").workplane().center(-8, 0).rect(12, 8).cutBlind(-4)
-        .faces("<Z").workplane(centerOption="CenterOfBoundBox").center(0, 9).polygon(6, 8).cutThruAll()
+        .faces(">Z")
+        .workplane()
+        .center(-8, 0)
+        .rect(12, 8)
+        .cutBlind(-4)
+        .faces("<Z")
+        .workplane(centerOption="CenterOfBoundBox")
+        .center(0, 9)
+        .polygon(6, 8)
+        .cutThruAll()
     )
 
 
@@ -41,15 +49,25 @@ def filleted_plate():
     return (
         cq.Workplane("XY")
         .box(60, 40, 8)
-        .edges("|Z").fillet(5)
-        .faces(">Z").workplane().rarray(30, 20, 2, 2).hole(5)
-        .faces(">Z").workplane().slot2D(20, 6).cutBlind(-3)
+        .edges("|Z")
+        .fillet(5)
+        .faces(">Z")
+        .workplane()
+        .rarray(30, 20, 2, 2)
+        .hole(5)
+        .faces(">Z")
+        .workplane()
+        .slot2D(20, 6)
+        .cutBlind(-3)
     )
 
 
 def test_methods_are_registered():
-    for cls, names in ((cq.Workplane, ("delvorMesh", "delvorExport")), (cq.Sketch, ("delvorMesh",)),
-                       (cq.Assembly, ("delvorMesh", "delvorExport"))):
+    for cls, names in (
+        (cq.Workplane, ("delvorMesh", "delvorExport")),
+        (cq.Sketch, ("delvorMesh",)),
+        (cq.Assembly, ("delvorMesh", "delvorExport")),
+    ):
         for name in names:
             assert callable(getattr(cls, name))
 

@@ -9,14 +9,14 @@ import pytest
 
 pytest.importorskip("OCP")
 
-from delvor import InvalidSize  # noqa: E402
-from delvor.cad import occ  # noqa: E402
-from delvor.cad._field import ConeField  # noqa: E402
-from delvor.cad.edges import SizingOptions, edge_geometry, grade, place_nodes  # noqa: E402
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+from OCP.GC import GC_MakeArcOfCircle
+from OCP.gp import gp_Pnt
 
-from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge  # noqa: E402
-from OCP.GC import GC_MakeArcOfCircle  # noqa: E402
-from OCP.gp import gp_Pnt  # noqa: E402
+from delvor import InvalidSize
+from delvor.cad import occ
+from delvor.cad._field import ConeField
+from delvor.cad.edges import SizingOptions, edge_geometry, grade, place_nodes
 
 
 def grade_reference(s, h, alpha):
@@ -63,8 +63,14 @@ def test_sizing_options_validation():
     assert SizingOptions.make(2.0, curvature=None).angle is None
     d = SizingOptions.make(2.0, curvature={"deviation": 0.01, "angle": 10})
     assert d.deviation == 0.01 and d.angle == pytest.approx(math.radians(10))
-    for bad in (dict(size=0), dict(size="x"), dict(size=1, grading=0.9), dict(size=1, min_size=3),
-                dict(size=1, curvature={"foo": 1}), dict(size=1, curvature=-5)):
+    for bad in (
+        dict(size=0),
+        dict(size="x"),
+        dict(size=1, grading=0.9),
+        dict(size=1, min_size=3),
+        dict(size=1, curvature={"foo": 1}),
+        dict(size=1, curvature=-5),
+    ):
         with pytest.raises(InvalidSize):
             SizingOptions.make(**bad)
 

@@ -10,11 +10,6 @@ import pytest
 
 OCP = pytest.importorskip("OCP")
 
-import delvor  # noqa: E402
-from delvor.cad import NonManifold  # noqa: E402
-from delvor.cad import occ  # noqa: E402
-from delvor.mesh2d import triangle_quality  # noqa: E402
-
 from OCP.BRep import BRep_Builder  # noqa: E402
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut  # noqa: E402
 from OCP.BRepBuilderAPI import (  # noqa: E402
@@ -24,11 +19,23 @@ from OCP.BRepBuilderAPI import (  # noqa: E402
     BRepBuilderAPI_MakeWire,
 )
 from OCP.BRepGProp import BRepGProp  # noqa: E402
-from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakeCylinder, BRepPrimAPI_MakePrism, BRepPrimAPI_MakeSphere  # noqa: E402
+from OCP.BRepPrimAPI import (  # noqa: E402
+    BRepPrimAPI_MakeBox,
+    BRepPrimAPI_MakeCylinder,
+    BRepPrimAPI_MakePrism,
+    BRepPrimAPI_MakeSphere,
+)
 from OCP.BRepTools import BRepTools  # noqa: E402
 from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt, gp_Vec  # noqa: E402
 from OCP.GProp import GProp_GProps  # noqa: E402
 from OCP.TopoDS import TopoDS_Compound  # noqa: E402
+
+import delvor  # noqa: E402
+from delvor.cad import (  # noqa: E402
+    NonManifold,
+    occ,
+)
+from delvor.mesh2d import triangle_quality  # noqa: E402
 
 CAD = Path("/work/shared/cad")
 STEP_DIR = Path(__file__).parent / "fixtures" / "cad"
@@ -238,7 +245,11 @@ def test_circle_edges_turn_at_most_the_curvature_angle():
     shape = cut(box(0, 0, 0, 30, 30, 10), cyl)
     for angle in (10.0, 20.0):
         sm = delvor.mesh(shape, 3.0, curvature=angle)
-        circles = [e for e, g in sm.info["edge_faces"].items() if occ.Curve(occ.ShapeMaps(shape).edges[e]).kind == "circle"]
+        circles = [
+            e
+            for e, g in sm.info["edge_faces"].items()
+            if occ.Curve(occ.ShapeMaps(shape).edges[e]).kind == "circle"
+        ]
         assert circles
         for e in circles:
             assert segment_turning(sm, e).max() <= math.radians(angle) * 1.001
@@ -298,7 +309,9 @@ def test_sizes_override_a_face_and_an_edge():
     assert len(sm.edge_nodes(5)) - 1 >= 40
     # objects work as keys too
     sm2 = delvor.mesh(shape, 4.0, sizes={"faces": {maps.faces[0]: 1.0}})
-    assert np.sum(sm2.face_ids == 0) == np.sum(sm.face_ids == 0) or np.sum(sm2.face_ids == 0) > 8 * np.sum(base.face_ids == 0)
+    assert np.sum(sm2.face_ids == 0) == np.sum(sm.face_ids == 0) or np.sum(sm2.face_ids == 0) > 8 * np.sum(
+        base.face_ids == 0
+    )
 
 
 def test_face_selection_by_index():
@@ -383,8 +396,15 @@ def test_no_planar_face_names_what_there_is():
 
 def test_bad_options_and_inputs():
     shape = box(0, 0, 0, 1, 1, 1)
-    for kw in (dict(size=0), dict(size=-1), dict(size=float("nan")), dict(size=1, grading=1.0),
-               dict(size=1, min_size=2), dict(size=1, curvature=200), dict(size=1, sizes={("face", 0): -1})):
+    for kw in (
+        dict(size=0),
+        dict(size=-1),
+        dict(size=float("nan")),
+        dict(size=1, grading=1.0),
+        dict(size=1, min_size=2),
+        dict(size=1, curvature=200),
+        dict(size=1, sizes={("face", 0): -1}),
+    ):
         with pytest.raises(delvor.InvalidSize):
             delvor.mesh(shape, **kw)
     with pytest.raises(delvor.InvalidInput):
@@ -490,14 +510,14 @@ def test_surface_mesh_is_immutable(block_mesh):
     _, sm = block_mesh
     with pytest.raises(ValueError):
         sm.points[0, 0] = 1.0
-    with pytest.raises(Exception):
+    with pytest.raises(AttributeError):  # a frozen dataclass
         sm.points = None
 
 
 def test_quality_per_triangle_is_consistent(block_mesh):
     _, sm = block_mesh
     q = sm.quality()
-    for i, m in sm.face_meshes.items():
+    for m in sm.face_meshes.values():
         g = triangle_quality(m.points, m.triangles)["gamma"]
         assert np.all(g > 0)
     assert q.n_triangles == sm.n_triangles

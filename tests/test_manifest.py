@@ -20,7 +20,15 @@ from delvor import _manifest
 
 ROOT = Path(__file__).resolve().parent.parent
 SOURCE = ROOT / "plugin_manifest.toml"
-SPDX_SIMPLE = {"MIT", "Apache-2.0", "BSD-3-Clause", "BSD-2-Clause", "MPL-2.0", "LGPL-2.1-or-later", "GPL-3.0-or-later"}
+SPDX_SIMPLE = {
+    "MIT",
+    "Apache-2.0",
+    "BSD-3-Clause",
+    "BSD-2-Clause",
+    "MPL-2.0",
+    "LGPL-2.1-or-later",
+    "GPL-3.0-or-later",
+}
 
 
 @pytest.fixture(scope="module")

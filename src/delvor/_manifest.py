@@ -32,7 +32,9 @@ def _load() -> dict:
         try:
             import tomli as tomllib  # type: ignore[no-redef]
         except ModuleNotFoundError:
-            raise ImportError("reading the plugin manifest on Python < 3.11 needs tomli (pip install tomli)") from None
+            raise ImportError(
+                "reading the plugin manifest on Python < 3.11 needs tomli (pip install tomli)"
+            ) from None
     with open(path(), "rb") as f:
         return tomllib.load(f)
 

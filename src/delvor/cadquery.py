@@ -25,14 +25,14 @@ from .surface import SurfaceMesh
 __all__ = ["delvorMesh", "delvorExport", "register"]
 
 
-def delvorMesh(self, size, **options) -> SurfaceMesh:  # noqa: N802 - CadQuery plugin naming
+def delvorMesh(self, size, **options) -> SurfaceMesh:
     """Mesh the planar faces of the object (every shape on a Workplane's stack) with :func:`delvor.mesh`."""
     from .cad import mesh
 
     return mesh(self, size, **options)
 
 
-def delvorExport(self, path, size, *, write_options: dict | None = None, **options) -> SurfaceMesh:  # noqa: N802
+def delvorExport(self, path, size, *, write_options: dict | None = None, **options) -> SurfaceMesh:
     """Mesh with :func:`delvor.mesh` and write the mesh to ``path`` (``SurfaceMesh.write``; the format from
     the extension, e.g. ``.msh``, ``.vtu``, ``.inp``). Returns the mesh."""
     from .cad import mesh

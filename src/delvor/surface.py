@@ -188,7 +188,7 @@ class SurfaceMesh:
             tri[bad] = tri[bad][:, ::-1]
         used = np.unique(tri)
         bnd = _boundary_segments(tri)
-        loops, loop_of = _boundary_loops(bnd)
+        loops, _ = _boundary_loops(bnd)
         xy_all = np.stack([(self.points - origin) @ x, (self.points - origin) @ y], axis=1)
         # loop 0: the loop of largest area; boundary nodes first in loop order
         areas = [abs(_ring_area(xy_all[lp[:, 0]])) for lp in loops]
@@ -201,7 +201,9 @@ class SurfaceMesh:
         new_of[old] = np.arange(len(old))
         t2 = new_of[tri]
         segs = new_of[np.concatenate(loops)] if loops else np.empty((0, 2), dtype=np.int64)
-        seg_loop = np.concatenate([np.full(len(lp), k) for k, lp in enumerate(loops)]) if loops else np.empty(0)
+        seg_loop = (
+            np.concatenate([np.full(len(lp), k) for k, lp in enumerate(loops)]) if loops else np.empty(0)
+        )
         return Mesh2D(
             points=xy_all[old],
             triangles=t2,
@@ -280,8 +282,8 @@ class SurfaceMesh:
                     key = int(need[np.flatnonzero(missing)[0]])
                     f, ab = key % nf, key // nf
                     raise MeshError(
-                        f"not conforming: the segment ({ab // n}, {ab % n}) of a CAD edge is not a triangle edge "
-                        f"of face {f} ({int(missing.sum())} such segments)"
+                        f"not conforming: the segment ({ab // n}, {ab % n}) of a CAD edge is not a triangle "
+                        f"edge of face {f} ({int(missing.sum())} such segments)"
                     )
 
     def to_meshio(self, **kwargs):

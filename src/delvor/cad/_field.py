@@ -138,8 +138,19 @@ class ConeField:
         self.ny = int(math.ceil((hi[1] - lo[1]) / step)) + 3
         self.dx = self.dy = step
         if len(self.bh):
-            self.lab = _propagate(self.bx, self.by, self.bh, self.alpha, self.x0, self.y0, self.dx, self.dy,
-                                  self.nx, self.ny, self.h_face)
+            self.lab = _propagate(
+                self.bx,
+                self.by,
+                self.bh,
+                self.alpha,
+                self.x0,
+                self.y0,
+                self.dx,
+                self.dy,
+                self.nx,
+                self.ny,
+                self.h_face,
+            )
         else:
             self.lab = None
 
@@ -152,8 +163,21 @@ class ConeField:
         if self.lab is None:
             out = np.full(px.shape, max(self.h_face, self.h_min))
         else:
-            out = _query(px, py, self.lab, self.x0, self.y0, self.dx, self.dy, self.bx, self.by, self.bh,
-                         self.alpha, self.h_face, self.h_min)
+            out = _query(
+                px,
+                py,
+                self.lab,
+                self.x0,
+                self.y0,
+                self.dx,
+                self.dy,
+                self.bx,
+                self.by,
+                self.bh,
+                self.alpha,
+                self.h_face,
+                self.h_min,
+            )
         return out.reshape(shape)
 
     def exact(self, x, y):
@@ -164,5 +188,7 @@ class ConeField:
         for k in range(0, len(x), 4096):
             d = np.hypot(x[k : k + 4096, None] - self.bx[None], y[k : k + 4096, None] - self.by[None])
             if len(self.bh):
-                out[k : k + 4096] = np.minimum(out[k : k + 4096], (self.bh[None] + self.alpha * d).min(axis=1))
+                out[k : k + 4096] = np.minimum(
+                    out[k : k + 4096], (self.bh[None] + self.alpha * d).min(axis=1)
+                )
         return np.maximum(out, self.h_min)

@@ -94,7 +94,9 @@ def _select(selection, maps: occ.ShapeMaps) -> list[int] | None:
     if selection is None or (isinstance(selection, str) and selection in ("planar", "all")):
         return None
     if isinstance(selection, str):
-        raise InvalidInput(f"faces must be 'planar' or a list of face indices / face objects (got {selection!r})")
+        raise InvalidInput(
+            f"faces must be 'planar' or a list of face indices / face objects (got {selection!r})"
+        )
     out = []
     for item in selection if isinstance(selection, (list, tuple, set, range, np.ndarray)) else [selection]:
         out.append(_face_id(item, maps))
@@ -259,7 +261,9 @@ def mesh(
     candidates = range(n_faces) if wanted is None else wanted
     kinds = {i: occ.surface_type(maps.faces[i]) for i in range(n_faces)}
     planar = [i for i in candidates if kinds[i] == "plane"]
-    skipped = [SkippedFace(i, f"not planar ({kinds[i]})", kinds[i]) for i in candidates if kinds[i] != "plane"]
+    skipped = [
+        SkippedFace(i, f"not planar ({kinds[i]})", kinds[i]) for i in candidates if kinds[i] != "plane"
+    ]
     if not planar:
         counts: dict[str, int] = {}
         for i in candidates:
@@ -294,8 +298,9 @@ def mesh(
     geoms = {}
     for e in used_edges:
         v0, v1 = (int(x) for x in maps.edge_vertices[e])
-        geoms[e] = edge_geometry(e, maps.edges[e], v0, v1, vxyz[v0] if v0 >= 0 else None,
-                                 vxyz[v1] if v1 >= 0 else None)
+        geoms[e] = edge_geometry(
+            e, maps.edges[e], v0, v1, vxyz[v0] if v0 >= 0 else None, vxyz[v1] if v1 >= 0 else None
+        )
     parent = np.arange(nv)
     collapsed: set[int] = set()
     for e, g in geoms.items():
@@ -328,7 +333,7 @@ def mesh(
             targets[e] = min([face_h.get(f, opts.size) for f in maps.edge_faces[e]] or [opts.size])
     sampling = EdgeSampling(geoms, targets, opts)
     if opts.feature > 0:
-        for f, fl in loops.items():
+        for fl in loops.values():
             es = [e for lp in fl.loops for e, _ in lp]
             reach = max(targets[e] for e in es) if es else opts.size
             for e, lim in feature_limits(fl, geoms, sampling.grid, vertex_of, opts, reach).items():
@@ -338,7 +343,7 @@ def mesh(
     passes = 0
     caches: dict[int, dict] = {f: {} for f in loops}
     dirty = set(loops)  # faces whose boundary sizes may have changed
-    for passes in range(1, 6):
+    for passes in range(1, 6):  # noqa: B007 - the count is reported in info
         changed: set[int] = set()
         for f in sorted(dirty):
             for e, lim in cross_face_limits(loops[f], sampling, opts, caches[f]).items():
@@ -365,7 +370,7 @@ def mesh(
     seg_list, seg_ids = [], []
     for e in sorted(geoms):
         g = geoms[e]
-        sk, inner, hk = sampling.sample(e)
+        _, inner, hk = sampling.sample(e)
         k = len(inner)
         inner_ids = np.arange(n_next, n_next + k)
         n_next += k
@@ -420,7 +425,9 @@ def mesh(
             # a sliver: all of its boundary within the collapse distance of one line
             allxy = np.concatenate(xy)
             centred = allxy - allxy.mean(axis=0)
-            thickness = 2.0 * float(np.abs(centred @ np.linalg.svd(centred, full_matrices=False)[2][-1]).max())
+            thickness = 2.0 * float(
+                np.abs(centred @ np.linalg.svd(centred, full_matrices=False)[2][-1]).max()
+            )
             if thickness <= opts.collapse:
                 skipped.append(SkippedFace(f, f"degenerate (sliver face {thickness:.3g} thick)", "plane"))
                 continue
@@ -432,8 +439,11 @@ def mesh(
         new_ids = np.arange(n_next, n_next + len(interior))
         n_next += len(interior)
         pts.append(interior)
-        hs.append(np.asarray(m.node_size[nb:], dtype=np.float64) if len(m.node_size) == m.n_points else
-                  np.full(len(interior), h_face))
+        hs.append(
+            np.asarray(m.node_size[nb:], dtype=np.float64)
+            if len(m.node_size) == m.n_points
+            else np.full(len(interior), h_face)
+        )
         l2g = np.concatenate([ids, new_ids]).astype(np.int64)
         tris.append(l2g[m.triangles])
         tri_face.append(np.full(m.n_triangles, f, dtype=np.int64))
@@ -458,7 +468,9 @@ def mesh(
         size=opts.size,
         min_size=opts.min_size,
         grading=opts.grading,
-        curvature=dict(angle=None if opts.angle is None else float(np.degrees(opts.angle)), deviation=opts.deviation),
+        curvature=dict(
+            angle=None if opts.angle is None else float(np.degrees(opts.angle)), deviation=opts.deviation
+        ),
         n_cad_faces=n_faces,
         n_cad_edges=len(maps.edges),
         surface_types=kinds,

@@ -81,7 +81,9 @@ def _curvature(c) -> tuple[float | None, float | None]:
     if isinstance(c, dict):
         unknown = set(c) - {"angle", "deviation"}
         if unknown:
-            raise InvalidSize(f"unknown curvature criteria {sorted(unknown)} (use 'angle' and / or 'deviation')")
+            raise InvalidSize(
+                f"unknown curvature criteria {sorted(unknown)} (use 'angle' and / or 'deviation')"
+            )
         a = c.get("angle")
         d = c.get("deviation")
         return (
@@ -120,8 +122,12 @@ class EdgeGeometry:
         """Total turning angle (integral of curvature over arc length)."""
         if len(self.s) < 2:
             return 0.0
-        return float(np.trapezoid(self.kappa, self.s)) if hasattr(np, "trapezoid") else float(
-            np.trapz(self.kappa, self.s)  # numpy < 2
+        return (
+            float(np.trapezoid(self.kappa, self.s))
+            if hasattr(np, "trapezoid")
+            else float(
+                np.trapz(self.kappa, self.s)  # numpy < 2
+            )
         )
 
     def points_at(self, s: np.ndarray) -> np.ndarray:
@@ -158,7 +164,9 @@ def edge_geometry(index: int, edge, v0: int, v1: int, v0_xyz: np.ndarray, v1_xyz
         length = float(np.linalg.norm(xyz[1] - xyz[0]))
         if length == 0.0:
             length = curve.length()
-        return EdgeGeometry(index, kind, length, closed, v0, v1, np.array([0.0, length]), u, xyz, np.zeros(2), curve)
+        return EdgeGeometry(
+            index, kind, length, closed, v0, v1, np.array([0.0, length]), u, xyz, np.zeros(2), curve
+        )
     if kind == "circle":
         radius = float(curve.adaptor.Circle().Radius())
         m = max(3, int(math.ceil(abs(u1 - u0) / (math.pi / 64))) + 1)

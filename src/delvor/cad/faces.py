@@ -28,7 +28,16 @@ from ..errors import (
 from . import occ
 from .edges import EdgeGeometry, SizingOptions, place_nodes
 
-__all__ = ["FaceLoops", "face_loops", "feature_limits", "cross_face_limits", "loop_nodes", "cone_size", "mesh_face", "where"]
+__all__ = [
+    "FaceLoops",
+    "face_loops",
+    "feature_limits",
+    "cross_face_limits",
+    "loop_nodes",
+    "cone_size",
+    "mesh_face",
+    "where",
+]
 
 
 def where(xyz) -> str:
@@ -46,7 +55,9 @@ class FaceLoops:
     dropped: list[int]  # edges left out (collapsed or degenerated)
 
 
-def face_loops(index: int, face, maps: occ.ShapeMaps, vertex_of: np.ndarray, collapsed: set[int]) -> FaceLoops:
+def face_loops(
+    index: int, face, maps: occ.ShapeMaps, vertex_of: np.ndarray, collapsed: set[int]
+) -> FaceLoops:
     """Loops of face ``index``; ``vertex_of`` maps a vertex id to its node (merged vertices share one).
 
     Raises :class:`delvor.InvalidFace` when a wire does not close.
@@ -66,12 +77,15 @@ def face_loops(index: int, face, maps: occ.ShapeMaps, vertex_of: np.ndarray, col
             ids.append(e)
         if not ids:
             continue
-        ends = [(int(vertex_of[maps.edge_vertices[e, 0]]), int(vertex_of[maps.edge_vertices[e, 1]])) for e in ids]
+        ends = [
+            (int(vertex_of[maps.edge_vertices[e, 0]]), int(vertex_of[maps.edge_vertices[e, 1]])) for e in ids
+        ]
         loop = _chain(ids, ends)
         if loop is None:
             pos = where(occ.vertex_point(maps.vertices[maps.edge_vertices[ids[0], 0]]))
             raise InvalidFace(
-                f"face {index}: wire {w} is open (its edges {ids[:12]} do not close a loop; first edge at {pos})"
+                f"face {index}: wire {w} is open (its edges {ids[:12]} do not close a loop; "
+                f"first edge at {pos})"
             )
         loops.append(loop)
     return FaceLoops(index, frame, loops, dropped)
@@ -262,8 +276,16 @@ def cone_size(bxy: np.ndarray, bh: np.ndarray, h_face: float, alpha: float, h_mi
     return ConeField(bxy, bh, h_face, alpha, h_min)
 
 
-def mesh_face(index: int, frame: occ.FaceFrame, loops: list[np.ndarray], points3: np.ndarray, node_h: np.ndarray,
-              h_face: float, opts: SizingOptions, kernel_options: dict):
+def mesh_face(
+    index: int,
+    frame: occ.FaceFrame,
+    loops: list[np.ndarray],
+    points3: np.ndarray,
+    node_h: np.ndarray,
+    h_face: float,
+    opts: SizingOptions,
+    kernel_options: dict,
+):
     """Mesh one planar face. ``loops`` are global node ids (outer loop first); returns the Mesh2D whose first
     ``sum(len(loop))`` points are those nodes in that order."""
     from ..triangulate import triangulate
@@ -285,7 +307,9 @@ def mesh_face(index: int, frame: occ.FaceFrame, loops: list[np.ndarray], points3
     try:
         m = triangulate(loops2d, size, **kernel_options)
     except (SelfIntersection, DuplicateNodes) as exc:
-        raise InvalidFace(f"face {index} at {pos}: its wires intersect themselves or each other ({exc})") from exc
+        raise InvalidFace(
+            f"face {index} at {pos}: its wires intersect themselves or each other ({exc})"
+        ) from exc
     except (InvalidGeometry, InvalidInput) as exc:
         raise InvalidFace(f"face {index} at {pos}: unusable boundary ({exc})") from exc
     except (TooManyPoints, KernelFailure) as exc:
@@ -293,7 +317,9 @@ def mesh_face(index: int, frame: occ.FaceFrame, loops: list[np.ndarray], points3
     except MeshError as exc:  # pragma: no cover - any other kernel error, with the face named
         raise CADError(f"face {index} at {pos}: {exc}") from exc
     scale = float(np.ptp(xy, axis=0).max()) or 1.0
-    if m.n_boundary_nodes != len(ids) or not np.allclose(m.points[: len(ids)], xy, rtol=0.0, atol=1e-9 * scale):
+    if m.n_boundary_nodes != len(ids) or not np.allclose(
+        m.points[: len(ids)], xy, rtol=0.0, atol=1e-9 * scale
+    ):
         raise KernelFailure(
             f"face {index} at {pos}: the 2D mesher changed the boundary nodes "
             f"({len(ids)} given, {m.n_boundary_nodes} returned); the face would not conform to its neighbours"

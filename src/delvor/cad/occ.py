@@ -2,13 +2,14 @@
 
 OCP 7.9 (CadQuery 2.8) and OCP 8 (build123d 0.13) spell a few things differently:
 
-=====================================  ====================================  ===========================
-what                                   OCP 7.9                               OCP 8
-=====================================  ====================================  ===========================
-indexed map of shapes                  ``TopTools.TopTools_IndexedMapOfShape``  ``collections.IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher``
-indexed map shape -> list of shapes    ``TopTools_IndexedDataMapOfShapeListOfShape``  ``collections.IndexedDataMap_TopoDS_Shape_List_TopoDS_Shape_TopTools_ShapeMapHasher``
-downcast to a face (edge, wire, ...)   ``TopoDS.Face_s(shape)``              ``TopoDS.Face(shape)``
-=====================================  ====================================  ===========================
+- indexed map of shapes: OCP 7.9 ``TopTools.TopTools_IndexedMapOfShape``, OCP 8
+  ``collections.IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher``;
+- indexed map shape -> list of shapes: OCP 7.9 ``TopTools.TopTools_IndexedDataMapOfShapeListOfShape``, OCP 8
+  ``collections.IndexedDataMap_TopoDS_Shape_List_TopoDS_Shape_TopTools_ShapeMapHasher``;
+- downcasts: OCP 7.9 ``TopoDS.Face_s(shape)`` (``Edge_s``, ``Wire_s``, ...), OCP 8 ``TopoDS.Face(shape)``;
+- iterating an OCP list from Python is slow in both (about a millisecond a list): use ``First`` / ``Last``;
+- ``GCPnts_AbscissaPoint`` without a tolerance integrates with a fixed Gauss rule (tenths of a percent off
+  on ordinary B-splines): always pass one.
 
 Everything else used here (``TopExp.MapShapes_s``, ``BRepAdaptor_*``, ``GCPnts_AbscissaPoint``,
 ``BRepTools``, ``STEPControl_Reader``) is spelled the same in both.
