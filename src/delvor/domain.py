@@ -14,7 +14,8 @@ Validation raises a :class:`~delvor.errors.MeshError` subclass whose message nam
 segment or node (index within the loop and global index) and the coordinates involved:
 
 * :class:`~delvor.errors.InvalidInput`: wrong type, shape or dtype, no loop, fewer than 3 nodes in a
-  loop, NaN / infinite coordinates, coordinates too large for exact arithmetic;
+  loop, NaN / infinite or masked coordinates, coordinates too large for exact arithmetic, a domain too
+  small for float64 areas;
 * :class:`~delvor.errors.DuplicateNodes`: two nodes with equal coordinates (within or across loops);
 * :class:`~delvor.errors.InvalidGeometry`: a loop with zero area, a hole outside the outer loop or
   inside another hole, the outer loop inside a hole;
@@ -39,11 +40,15 @@ import numpy as np
 from .errors import DuplicateNodes, InvalidGeometry, InvalidInput, SelfIntersection
 from .kernel import intersect as _k
 
-__all__ = ["Domain", "prepare_domain", "loop_area", "MAX_COORDINATE"]
+__all__ = ["Domain", "prepare_domain", "loop_area", "MAX_COORDINATE", "MIN_EXTENT"]
 
 #: Largest accepted coordinate magnitude: products of coordinate differences must stay finite for the
 #: exact predicates.
 MAX_COORDINATE = 1e150
+
+#: Smallest accepted extent of a domain (the longer side of its bounding box): below it areas and squared
+#: lengths underflow float64 (a unit square scaled by 1e-162 has the area 0.0).
+MIN_EXTENT = 1e-150
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,7 +108,8 @@ def _nesting(obj) -> int:
     while True:
         if isinstance(obj, np.ndarray):
             return depth + obj.ndim
-        if isinstance(obj, (str, bytes)) or not hasattr(obj, "__len__") or not hasattr(obj, "__getitem__"):
+        if (isinstance(obj, (str, bytes, Mapping, Set)) or not hasattr(obj, "__len__")
+                or not hasattr(obj, "__getitem__")):
             return depth
         depth += 1
         if len(obj) == 0:
@@ -164,8 +170,12 @@ def _loop_array(k: int, raw) -> np.ndarray:
     afterwards, on all loops at once (:func:`_check_values`)."""
     if hasattr(raw, "coords") and not isinstance(raw, np.ndarray):
         raw = raw.coords
-    if isinstance(raw, (str, bytes)) or raw is None:
+    if isinstance(raw, (str, bytes, Mapping, Set)) or raw is None:
         raise InvalidInput(f"loop {k}: expected an (n, 2) array of coordinates, got {type(raw).__name__}")
+    if isinstance(raw, np.ma.MaskedArray) and np.ma.getmaskarray(raw).any():
+        mask = np.ma.getmaskarray(raw)
+        idx = int(np.flatnonzero(mask.reshape(mask.shape[0], -1).any(axis=1))[0]) if mask.ndim else 0
+        raise InvalidInput(f"loop {k} node {idx} has a masked coordinate; drop or fill masked nodes first")
     try:
         arr = np.asarray(raw)
     except (ValueError, TypeError) as exc:
@@ -218,6 +228,18 @@ def _check_values(points, offsets) -> None:
         f"loop {k} node {g - int(offsets[k])} (global node {g}) has a coordinate larger than "
         f"{MAX_COORDINATE:g} in magnitude {_xy(points[g])}"
     )
+
+
+def _check_extent(points) -> None:
+    """A domain smaller than :data:`MIN_EXTENT` (its areas would underflow float64)."""
+    lo = points.min(axis=0)
+    hi = points.max(axis=0)
+    span = float(max(hi[0] - lo[0], hi[1] - lo[1]))
+    if span < MIN_EXTENT:
+        raise InvalidInput(
+            f"the domain is too small for float64 arithmetic: its bounding box from {_xy(lo)} to {_xy(hi)} "
+            f"spans {span!r}, less than {MIN_EXTENT:g} (areas would underflow); scale the coordinates up"
+        )
 
 
 # --------------------------------------------------------------------------------------------------
@@ -332,6 +354,7 @@ def prepare_domain(loops) -> Domain:
         exc = DuplicateNodes(f"{where.node(i)} and {where.node(j)} coincide")
         exc.nodes = (int(i), int(j))
         raise exc
+    _check_extent(points)
 
     k = _k.first_collinear_loop(points, offsets)
     if k >= 0:

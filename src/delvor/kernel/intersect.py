@@ -21,7 +21,10 @@ meeting pair.
 
 The cost is linear for boundaries whose segments are short compared with their distances to the
 non-adjacent ones; it degrades towards quadratic when many segments share one small region with
-overlapping boxes (for instance many long spikes converging on one point).
+overlapping boxes (for instance many long spikes converging on one point, or thousands of long parallel
+teeth of a comb closer together than their length). Once a meeting pair is known, every bucket scan stops at
+the first member that cannot give a lower pair, so an input with very many crossings (a zigzag across its
+whole extent) is reported as fast as its first crossing segment is scanned.
 """
 
 from __future__ import annotations
@@ -340,13 +343,15 @@ def find_intersection(pts, seg):
                     b = _bucket(c0 + e % (c1 - c0 + 1), r0 + e // (c1 - c0 + 1), lv, size)
                 for q in range(bstart[b], bstart[b + 1]):
                     j = members[q]
-                    lj = level[j]
-                    if lj < li or (lj == li and j <= i):
-                        continue  # tested from j
                     lo = min(i, j)
                     hi = max(i, j)
                     if lo > best_i or (lo == best_i and hi >= best_j):
-                        continue
+                        # A bucket lists its segments in increasing order, and the pair (min(i, j),
+                        # max(i, j)) grows lexicographically with j: no later member can give a lower pair.
+                        break
+                    lj = level[j]
+                    if lj < li or (lj == li and j <= i):
+                        continue  # tested from j
                     if stamp[j] == i:
                         continue
                     stamp[j] = i
