@@ -223,6 +223,7 @@ def test_sketch_gives_a_2d_mesh_in_its_plane():
     m = sm.to_2d()
     assert isinstance(m, delvor.Mesh2D)
     assert m.n_points == sm.n_points and m.n_triangles == sm.n_triangles
+    m.check()  # the kernel's invariant checker: orientation, NEXT symmetry, boundary, Euler
     # Plane.XY: the 2D coordinates are the sketch's x and y
     assert np.allclose(m.points, sm.points[m.info["nodes"]][:, :2])
     assert m.area() == pytest.approx(sk.area, rel=0.01)

@@ -123,6 +123,7 @@ def test_sketch_mesh_and_its_2d_view():
     sm = sk.delvorMesh(1.5)
     m = sm.to_2d()
     assert isinstance(m, delvor.Mesh2D)
+    m.check()
     assert m.area() == pytest.approx(30 * 16 - 36 - math.pi * 9, rel=0.01)
     assert np.allclose(m.points, sm.points[m.info["nodes"]][:, :2])
     assert len(np.unique(m.boundary_loop)) == 3
