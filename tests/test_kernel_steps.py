@@ -146,8 +146,9 @@ def test_refinement_ends_when_no_element_is_picked():
     # running the sweep again on a finished mesh inserts nothing (section 5.5: refinement ends)
     from delvor.kernel.refine import refine, seed_queue
 
-    sq = np.array([(0, 0), (1, 0), (1, 1), (0, 1)], float)
-    m = delvor.triangulate([sq], 0.1, smooth=False)
+    from test_triangulate import square
+
+    m = delvor.triangulate([square(0.1)], 0.1, smooth=False)
     n = m.n_points
     ws = Workspace(n, n + 100)
     ws.P[:n] = m.points
@@ -159,7 +160,8 @@ def test_refinement_ends_when_no_element_is_picked():
     ws.H[:n] = m.node_size
     seed_queue(ws.T, ws.Q, ws.INQ, ws.qs, m.n_triangles)
     G = np.array([[0.1]])
-    params = np.array([1.0, math.sin(math.radians(30)) ** 2, 5, 10**6, 10**6, 2**-0.5, 2, 0.5, 0.0])
+    # the size criterion alone: every element is small enough, none passes as too large
+    params = np.array([1.0, 0.0, 5, 10**6, 10**6, 2**-0.5, 2, 0.5, 0.0])
     status = refine(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, ws.MARK, ws.BLK, ws.CA, ws.CB, ws.CO, ws.CC, ws.FREE,
                     ws.NEWT, ws.cnt, ws.Q, ws.INQ, ws.qs, G, np.zeros(4), params, ws.RS)
     assert status == topo.OK

@@ -27,6 +27,7 @@ from .errors import (
 from .mesh2d import Mesh2D, Quality
 from .surface import SkippedFace, SurfaceMesh
 from .triangulate import triangulate
+from .refine import refine
 
 try:
     __version__ = _version("delvor")
@@ -35,6 +36,7 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 
 __all__ = [
     "triangulate",
+    "refine",
     "mesh",
     "read",
     "plugin_manifest",

@@ -255,9 +255,9 @@ def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ
     placement, shape_spacing_factor]. The spacing factor is 1/sqrt(2) for the paper's eq. (8).
 
     A picked element gets the frontal node (``placement`` 1 or 2) or the eq. (4) node (0). In the repair
-    sweep (``params[8]`` = 1) only elements with a bad shape are picked; each gets the eq. (4) node and,
-    if that one is rejected, its circumcentre, both under the spacing test with
-    ``shape_spacing_factor`` and with rho >= 3.
+    sweep (``params[8]`` = 1) an element with a bad shape gets the eq. (4) node and, if that one is
+    rejected, its circumcentre, both under the spacing test with ``shape_spacing_factor`` and with
+    rho >= 3; an element that is only too large is treated as in the first sweep.
 
     Notes
     -----
@@ -301,14 +301,17 @@ def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ
         n_trials = 1
         factor = spacing_factor
         rho = rho_min
-        if repair:
-            if not bad_shape:
-                continue
+        if repair and bad_shape:
             n_trials = 2
             factor = shape_spacing
             rho = 3
-        elif placement != 0:
-            xj, yj = frontal_node(ax, ay, bx, by, cx, cy, dc)
+        else:
+            if placement != 0:
+                xj, yj = frontal_node(ax, ay, bx, by, cx, cy, dc)
+            if rc > 3.0 * dc / SQRT3:
+                # the shape test's lower limit is for the later stage (section 5.3); an element still far
+                # too large is split whatever its rho, or a coarse boundary could never be refined
+                rho = 3
         outcome = TRY_LOCATION
         for trial in range(n_trials):
             if trial == 1:

@@ -1,0 +1,65 @@
+"""delvor.refine: local remeshing for a new size field."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import delvor
+from delvor.kernel.checks import check_mesh
+
+from test_triangulate import plate_with_holes, square
+
+
+def _valid(r, area, n_holes=0):
+    check_mesh(r.points, r.triangles, r.neighbors, r.boundary, area=area, n_holes=n_holes, rtol=1e-9)
+
+
+def test_refine_adds_nodes_only_where_the_new_size_is_smaller():
+    m = delvor.triangulate([square(0.05)], 0.05)
+    h = 0.05 * np.minimum(1.0, 0.1 + 2 * np.hypot(*m.points.T))  # per-node size, small near (0, 0)
+    r = delvor.refine(m, h)
+    _valid(r, 1.0)
+    assert r.n_points > m.n_points
+    new = r.points[m.n_points:]
+    assert np.hypot(*new.T).max() < 0.6  # nothing added where the size did not change
+    far = {tuple(t) for t in np.sort(m.triangles, 1).tolist() if np.hypot(*m.points[t].mean(0)) > 0.8}
+    assert far <= {tuple(t) for t in np.sort(r.triangles, 1).tolist()}, "elements elsewhere are kept"
+    assert np.array_equal(r.points[: m.n_points][: m.n_boundary_nodes], m.points[: m.n_boundary_nodes])
+
+
+def test_refine_with_a_larger_size_changes_nothing():
+    m = delvor.triangulate([square(0.05)], 0.05)
+    r = delvor.refine(m, 0.1)
+    assert r.n_points == m.n_points and np.array_equal(r.triangles, m.triangles)
+
+
+def test_refine_splits_boundary_segments_and_keeps_holes():
+    loops = plate_with_holes(0.1)
+    m = delvor.triangulate(loops, 0.1)
+    r = delvor.refine(m, 0.04)
+    from delvor.domain import prepare_domain
+
+    _valid(r, prepare_domain(loops).area, n_holes=2)
+    assert len(r.boundary) > len(m.boundary)
+    assert set(np.unique(r.boundary_loop)) == {0, 1, 2}
+    assert r.quality().min_angle > 25
+
+
+@pytest.mark.parametrize("kind", ["triangle", "callable", "float"])
+def test_refine_accepts_per_triangle_arrays_callables_and_numbers(kind):
+    m = delvor.triangulate([square(0.1)], 0.1)
+    size = {"triangle": np.full(m.n_triangles, 0.05), "callable": lambda x, y: 0.05 + 0 * x, "float": 0.05}[kind]
+    r = delvor.refine(m, size)
+    _valid(r, 1.0)
+    assert r.n_points > 2 * m.n_points
+
+
+def test_refine_rejects_bad_sizes():
+    m = delvor.triangulate([square(0.1)], 0.1)
+    with pytest.raises(delvor.InvalidSize):
+        delvor.refine(m, np.zeros(m.n_points))
+    with pytest.raises(delvor.InvalidSize, match="one value per node"):
+        delvor.refine(m, np.ones(7))
+    with pytest.raises(delvor.InvalidInput):
+        delvor.refine("not a mesh", 0.1)
