@@ -13,16 +13,18 @@ if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null; then
 fi
 
 status=0
+# pip repeats one "Location ... is ignored" warning per package for this machine's unused find-links
+quiet() { "$@" 2>&1 | grep -v "^WARNING: Location '.*' is ignored"; return "${PIPESTATUS[0]}"; }
 
 echo "== build123d environment: the whole suite"
 "$PY" -m venv .venv-build123d
-.venv-build123d/bin/python -m pip install -q --upgrade pip
-.venv-build123d/bin/python -m pip install -q -e '.[test,io,viz,cli,build123d,examples]' bd_warehouse || status=1
+.venv-build123d/bin/python -m pip install -q --upgrade pip 2>/dev/null
+quiet .venv-build123d/bin/python -m pip install -q -e '.[test,io,viz,cli,build123d,examples]' bd_warehouse || status=1
 .venv-build123d/bin/python -m pytest -q -p no:cacheprovider tests || status=1
 
 if [ -f .ci/cad_env.sh ]; then
   echo "== CadQuery environment: the CAD tests"
-  bash .ci/cad_env.sh cadquery .venv-cadquery || status=1
+  quiet bash .ci/cad_env.sh cadquery .venv-cadquery || status=1
 fi
 
 exit $status
