@@ -354,3 +354,24 @@ def test_located_mirrored_and_scaled_parts_stay_closed(transform):
     conforming(sm, watertight=True)
     assert sm.volume() == pytest.approx(obj.volume, rel=1e-9)
     assert sm.quality().gamma_mean >= 0.9
+
+
+def test_ellipse_edges_are_refined_where_they_bend_most():
+    with BuildPart() as p:
+        Box(40, 20, 5)
+        with BuildSketch(Plane.XY.offset(-2.5)):
+            bd.Ellipse(12, 4)
+        extrude(amount=5, mode=Mode.SUBTRACT)
+    sm = delvor.mesh(p.part, 3.0, curvature=10.0)
+    conforming(sm)
+    (e,) = [e for e, edge in sm.cad_edges.items() if edge.geom_type == bd.GeomType.ELLIPSE][:1]
+    pts = sm.points[sm.edge_nodes(e)]
+    assert np.allclose((pts[:, 0] / 12) ** 2 + (pts[:, 1] / 4) ** 2, 1.0, atol=1e-9)
+    d = np.diff(pts, axis=0)
+    seg = np.linalg.norm(d, axis=1)
+    d /= seg[:, None]
+    turn = np.arccos(np.clip(np.einsum("ij,ij->i", d[1:], d[:-1]), -1, 1))
+    assert turn.max() <= math.radians(10) * 1.1
+    mid = 0.5 * (pts[1:] + pts[:-1])
+    # short segments at the pointed ends (radius 4^2/12 = 1.3), longer on the flat sides (radius 36)
+    assert seg[np.abs(mid[:, 0]) > 11].max() < 0.5 * seg[np.abs(mid[:, 0]) < 3].min()

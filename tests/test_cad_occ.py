@@ -521,3 +521,14 @@ def test_quality_per_triangle_is_consistent(block_mesh):
         g = triangle_quality(m.points, m.triangles)["gamma"]
         assert np.all(g > 0)
     assert q.n_triangles == sm.n_triangles
+
+
+def test_importing_delvor_does_not_import_the_cad_libraries():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, delvor\n"
+        "assert not any(m.split('.')[0] in ('OCP', 'build123d', 'cadquery') for m in sys.modules), 'eager'\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
