@@ -1,0 +1,141 @@
+"""Fuzz the 2D mesher: many random and near-degenerate domains, each in a worker process with a time limit
+and a memory cap; prints a summary and saves every failing input as a JSON fixture.
+
+Not part of the test suite (``tests/test_robustness.py`` runs a short version of the same on every test
+run). Run it by hand from the repository root::
+
+    python benchmarks/fuzz_2d.py                       # 500 random domains + the near-degenerate catalogue
+    python benchmarks/fuzz_2d.py --cases 5000 --seed 7 --timeout 120
+    python benchmarks/fuzz_2d.py --catalogue-only
+    python benchmarks/fuzz_2d.py --save tests/fixtures # failing inputs as robust_2d_fuzz_*.json
+
+A case is a *failure* when triangulate raises on it (every generated domain is valid), crashes or hangs
+the worker, or returns a mesh that fails the checks of ``tests/test_robustness.py:mesh_problem``
+(check_mesh with the input segments, area and hole count; input nodes first and unmoved) or differs on a
+second run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+import test_robustness as R  # noqa: E402 - the generators and the worker live with the tests
+
+
+def random_case(rng: np.random.Generator) -> dict:
+    """A random domain of :func:`test_robustness.random_domain`, scaled 1e-3..1e3, rotated, moved up to 1e5
+    times its size away, with a uniform, implicit or graded size and random options."""
+    seed = int(rng.integers(0, 2**32))
+    loops, h = R.random_domain(np.random.default_rng(seed))
+    scale = 10.0 ** rng.uniform(-3, 3)
+    angle = rng.uniform(0, 2 * np.pi)
+    far = [0.0, 10.0, 1e3, 1e5][int(rng.integers(0, 4))] * (10.0 ** rng.uniform(-1, 0))
+    direction = rng.uniform(0, 2 * np.pi)
+    offset = far * 2.0 * scale * np.array([math.cos(direction), math.sin(direction)])
+    loops = R.transform(loops, scale, angle, offset)
+    kind = ["uniform", "uniform", "implicit", "graded"][int(rng.integers(0, 4))]
+    size = {"uniform": h * scale, "implicit": None}.get(
+        kind, {"radial": [float(offset[0]), float(offset[1]), h * scale / 3, 2 * h * scale, scale]})
+    options = {}
+    if rng.random() < 0.5:
+        options = {"smooth": bool(rng.random() < 0.7), "placement": ["eq4", "frontal", "auto"][int(rng.integers(0, 3))],
+                   "seed": int(rng.integers(0, 1000))}
+    return R.case_json(loops, size, options, seed=seed, generator="random", kind=kind, scale=scale, far=far)
+
+
+def catalogue_cases() -> list[tuple[str, dict]]:
+    out = []
+    for name, (loops, sizes, movable) in R.catalogue().items():
+        for k, size in enumerate(sizes):
+            for var in [v[0] for v in R.VARIANTS] if movable else ["unit"]:
+                tl, ts = R.variant(loops, size, var)
+                label = f"{name}-{'implicit' if size is None else f'h{k}'}-{var}"
+                out.append((label, R.case_json(tl, ts, generator="catalogue", label=label)))
+    return out
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--cases", type=int, default=500, help="random cases (default 500)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random cases")
+    p.add_argument("--timeout", type=float, default=60.0, help="seconds per case before it counts as a hang")
+    p.add_argument("--memory", type=float, default=4.0, help="memory cap of the worker in GiB")
+    p.add_argument("--catalogue-only", action="store_true", help="only the near-degenerate catalogue")
+    p.add_argument("--no-catalogue", action="store_true", help="only random cases")
+    p.add_argument("--save", type=Path, help="folder for failing inputs (robust_2d_fuzz_*.json)")
+    p.add_argument("--quiet", action="store_true")
+    args = p.parse_args(argv)
+
+    cases: list[tuple[str, dict]] = []
+    if not args.no_catalogue:
+        cases += catalogue_cases()
+    if not args.catalogue_only:
+        rng = np.random.default_rng(args.seed)
+        cases += [(f"random-{args.seed}-{i}", random_case(rng)) for i in range(args.cases)]
+
+    statuses: Counter = Counter()
+    failures = []
+    times, tris, angles, not_delaunay = [], [], [], []
+    t_start = time.perf_counter()
+    with R.Worker(memory_bytes=int(args.memory * 2**30)) as w:
+        for i, (label, case) in enumerate(cases):
+            reply = w.run(case, args.timeout)
+            statuses[reply["status"]] += 1
+            if reply["status"] == "ok":
+                times.append(reply["time"])
+                tris.append(reply["n_triangles"])
+                if "min_angle" in reply:
+                    angles.append((reply["min_angle"], label))
+                if not reply.get("delaunay", True):
+                    not_delaunay.append(label)
+            else:
+                failures.append((label, case, reply))
+                if not args.quiet:
+                    print(f"FAIL {label}: {reply['status']} {reply.get('error', '')} {reply.get('message', '')[:300]}",
+                          flush=True)
+                if args.save:
+                    path = R.save_fixture(case, reply, f"robust_2d_fuzz_{label}", args.save)
+                    print(f"     saved {path}", flush=True)
+            if not args.quiet and (i + 1) % 100 == 0:
+                print(f"  {i + 1}/{len(cases)} cases, {len(failures)} failures, "
+                      f"{time.perf_counter() - t_start:.0f} s", flush=True)
+        starts = w.starts
+    wall = time.perf_counter() - t_start
+
+    print("\ndelvor 2D fuzz summary")
+    print(f"  cases run        {len(cases)} ({sum(1 for c in cases if c[1]['generator'] == 'catalogue')} catalogue, "
+          f"{sum(1 for c in cases if c[1]['generator'] == 'random')} random, seed {args.seed})")
+    print(f"  outcomes         {dict(statuses)}")
+    print(f"  failures         {len(failures)}")
+    if times:
+        t = np.array(times)
+        print(f"  mesh time        median {np.median(t) * 1e3:.1f} ms, max {t.max():.2f} s "
+              f"(timeout {args.timeout:g} s)")
+        print(f"  triangles        median {int(np.median(tris))}, max {max(tris)}")
+    if angles:
+        a = np.array([v for v, _ in angles])
+        low = min(angles)
+        print(f"  min angle        median {np.median(a):.1f} deg, 5th pct {np.percentile(a, 5):.2f}, "
+              f"lowest {low[0]:.3g} ({low[1]})")
+    print(f"  not Delaunay     {len(not_delaunay)} of the meshes (sides other than input segments failing incircle)"
+          + (f", e.g. {not_delaunay[:3]}" if not_delaunay else ""))
+    print(f"  worker starts    {starts}")
+    print(f"  wall time        {wall:.0f} s")
+    for label, case, reply in failures[:50]:
+        print(f"  - {label}: {reply['status']} {reply.get('error', '')}: {reply.get('message', '')[:200]}")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
