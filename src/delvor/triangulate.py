@@ -213,15 +213,13 @@ def triangulate(
         TG = np.zeros(ws.T.shape[0])
         TS = np.zeros(ws.T.shape[0])
         n_points = int(ws.cnt[0])
-        for _ in range(smooth_iterations):
+        for it in range(smooth_iterations):
             cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS)
             status, moved, max_move, n_stack = smooth_pass(ws.P, ws.T, ws.N, ws.VT, nb + 4, n_points, relaxation,
                                                            sin2_min, ring, 256, ws.STK, TG, TS, scratch_g,
                                                            scratch_s)
-            if n_stack >= ws.STK.shape[0]:
+            if it % 2 == 1 or it == smooth_iterations - 1 or moved == 0:
                 _lawson_all(ws, nb)
-            else:
-                _lawson(ws, n_stack)
             if moved == 0:
                 break
         timings["smooth"] = time.perf_counter() - t0

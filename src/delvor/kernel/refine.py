@@ -209,6 +209,14 @@ def try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, I
             if orient2d(P[p, 0], P[p, 1], P[q, 0], P[q, 1], xj, yj) <= 0.0:
                 return OK, TRY_LOCATION
     dj_target = size_at(G, GP, P, T, H, tc, xj, yj)  # D_j, eq. (6)
+    lim = spacing_factor * dj_target
+    lim2 = lim * lim
+    # spacing test as printed in section 5.2, step 3: the sides from x_j to the corners P, Q, R of the
+    # element that holds it; failing here saves building the block
+    for k in range(3):
+        v = T[tc, k]
+        if (P[v, 0] - xj) ** 2 + (P[v, 1] - yj) ** 2 < lim2:
+            return OK, TRY_SPACING
     nb = remeshing_block(P, T, N, C, MARK, BLK, cnt, tc, xj, yj, BLK.shape[0] - 8)
     if nb < 0:
         return FULL_TRIANGLES, TRY_STAR
@@ -222,8 +230,7 @@ def try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, I
         d2 = (P[v, 0] - xj) ** 2 + (P[v, 1] - yj) ** 2
         if d2 < dj2:
             dj2 = d2
-    lim = spacing_factor * dj_target
-    if dj2 < lim * lim:  # eq. (8): d_j >= D_j / sqrt(2)
+    if dj2 < lim2:  # eq. (8): d_j >= D_j / sqrt(2), over every side node j would get
         return OK, TRY_SPACING
     # shape test: rho = n + 2 triangles would meet at node j (section 5.3)
     if m < rho_min:
