@@ -389,7 +389,6 @@ def mesh(
     # -- 5. faces --------------------------------------------------------------------------------------
     t0 = time.perf_counter()
     points_so_far = np.concatenate(pts)
-    node_h_so_far = np.concatenate(hs)
     kopts = dict(kernel_options)
     for k, v in (("min_angle", min_angle), ("smooth", smooth), ("max_points", max_points)):
         if v is not None:
@@ -420,7 +419,7 @@ def mesh(
         h_face = face_h.get(f, opts.size)
         tk = time.perf_counter()
         try:
-            m = mesh_face(f, fl.frame, kept, points_so_far, node_h_so_far, h_face, opts, kopts)
+            m = mesh_face(f, fl.frame, kept, points_so_far, h_face, opts, kopts)
         except InvalidFace:
             # a sliver: all of its boundary within the collapse distance of one line
             allxy = np.concatenate(xy)

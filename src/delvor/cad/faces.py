@@ -281,7 +281,6 @@ def mesh_face(
     frame: occ.FaceFrame,
     loops: list[np.ndarray],
     points3: np.ndarray,
-    node_h: np.ndarray,
     h_face: float,
     opts: SizingOptions,
     kernel_options: dict,
