@@ -44,6 +44,23 @@ def _first_crossing(P, T, N, VT, a, b, limit):
 
 
 @jit
+def _enqueue(EL, ER, head, n, left, right):
+    """Append the side (left, right) to the queue EL/ER[head:n], moving the live part to the front when
+    the arrays are full. Returns the new (head, n)."""
+    if n >= EL.shape[0]:
+        k = 0
+        for q in range(head, n):
+            EL[k] = EL[q]
+            ER[k] = ER[q]
+            k += 1
+        n = k
+        head = 0
+    EL[n] = left
+    ER[n] = right
+    return head, n + 1
+
+
+@jit
 def recover_segment(P, T, N, C, VT, EL, ER, a, b, limit):
     """Make a -> b an edge by flipping the sides it crosses (Sloan's algorithm). Returns (status, node).
 
@@ -110,34 +127,12 @@ def recover_segment(P, T, N, C, VT, EL, ER, a, b, limit):
                 sx = orient2d(ax, ay, bx, by, P[x, 0], P[x, 1])
                 sy = orient2d(ax, ay, bx, by, P[y, 0], P[y, 1])
                 if (sx > 0.0 and sy < 0.0) or (sx < 0.0 and sy > 0.0):
-                    if n >= cap:
-                        # compact the queue
-                        k = 0
-                        for q in range(head, n):
-                            EL[k] = EL[q]
-                            ER[k] = ER[q]
-                            k += 1
-                        n = k
-                        head = 0
                     if sx > 0.0:
-                        EL[n] = x
-                        ER[n] = y
+                        head, n = _enqueue(EL, ER, head, n, x, y)
                     else:
-                        EL[n] = y
-                        ER[n] = x
-                    n += 1
+                        head, n = _enqueue(EL, ER, head, n, y, x)
         else:
-            if n >= cap:
-                k = 0
-                for q in range(head, n):
-                    EL[k] = EL[q]
-                    ER[k] = ER[q]
-                    k += 1
-                n = k
-                head = 0
-            EL[n] = l
-            ER[n] = r
-            n += 1
+            head, n = _enqueue(EL, ER, head, n, l, r)
     return RECOVER_FAILED, -1
 
 
