@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 import delvor
 from delvor.kernel import topology as topo
 from delvor.kernel.checks import check_mesh, neighbors_from_triangles
-from delvor.kernel.insert import CNT_SIZE, boundary_chain, boundary_triangulation, fan, remeshing_block
+from delvor.kernel.insert import boundary_chain, boundary_triangulation, fan, remeshing_block
 from delvor.kernel.locate import insertion_order, walk
 from delvor.kernel.predicates import incircle
 from delvor.kernel.refine import frontal_node, prospective_node

@@ -20,6 +20,8 @@ from .errors import (
     InvalidSize,
     KernelFailure,
     MeshError,
+    MeshFileError,
+    NonManifold,
     NoPlanarFaces,
     SelfIntersection,
     TooManyPoints,
@@ -57,6 +59,8 @@ __all__ = [
     "InvalidFace",
     "CADFileError",
     "ExportError",
+    "MeshFileError",
+    "NonManifold",
     "__version__",
 ]
 

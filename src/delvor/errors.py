@@ -20,6 +20,8 @@ __all__ = [
     "InvalidFace",
     "CADFileError",
     "ExportError",
+    "MeshFileError",
+    "NonManifold",
 ]
 
 
@@ -67,9 +69,17 @@ class InvalidFace(CADError):
     """A CAD face has open, self-intersecting or otherwise unusable wires."""
 
 
+class NonManifold(CADError):
+    """An edge is shared by more than two faces (pass ``non_manifold="allow"`` to mesh it anyway)."""
+
+
 class CADFileError(CADError, OSError):
     """A CAD file is missing, unreadable or corrupt."""
 
 
 class ExportError(MeshError):
     """A mesh could not be written (nothing is left behind)."""
+
+
+class MeshFileError(MeshError, OSError):
+    """A mesh file is missing, unreadable, corrupt, or holds no triangles."""

@@ -21,17 +21,13 @@ import time
 
 import numpy as np
 
-from ..errors import CADError, InvalidFace, InvalidInput, InvalidSize, NoPlanarFaces
+from ..errors import InvalidFace, InvalidInput, InvalidSize, NonManifold, NoPlanarFaces
 from ..surface import SkippedFace, SurfaceMesh
 from . import occ
 from .edges import EdgeSampling, SizingOptions, edge_geometry
 from .faces import cross_face_limits, face_loops, feature_limits, loop_nodes, mesh_face, where
 
 __all__ = ["mesh", "to_shape", "NonManifold"]
-
-
-class NonManifold(CADError):
-    """An edge is shared by more than two faces (pass ``non_manifold="allow"`` to mesh it anyway)."""
 
 
 # ---------------------------------------------------------------------------------------------------------

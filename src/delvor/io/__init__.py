@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ExportError, MeshError
+from ..errors import ExportError, MeshError, MeshFileError
 from ._common import as_path, require, triangle_neighbors
 
 __all__ = [
@@ -44,10 +44,6 @@ __all__ = [
     "to_trimesh",
     "write",
 ]
-
-
-class MeshFileError(MeshError, OSError):
-    """A mesh file is missing, unreadable, corrupt, or holds no triangles."""
 
 
 # extension -> (format family, file format passed on)

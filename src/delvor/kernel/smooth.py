@@ -15,7 +15,6 @@ import math
 
 from ._jit import jit
 from .predicates import orient2d
-from .refine import min_angle_sin2
 from .topology import OK, corner_of, prv
 
 
