@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_2d import machine, maxrss_bytes, source_state  # noqa: E402
+from bench_2d import machine, maxrss_bytes, source_state
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
@@ -84,15 +84,12 @@ def _pocketed_block():
         Box(120, 80, 16)
         chamfer(bp.edges().filter_by(Axis.Z), 4)
         top = bp.faces().sort_by(Axis.Z)[-1]
-        with BuildSketch(top):
-            with GridLocations(24, 22, 4, 3):
-                Rectangle(16, 14)
+        with BuildSketch(top), GridLocations(24, 22, 4, 3):
+            Rectangle(16, 14)
         extrude(amount=-6, mode=Mode.SUBTRACT)
         for x in (-52, 52):
-            with BuildSketch(top):
-                with GridLocations(0, 22, 1, 3):
-                    with Locations((x, 0)):
-                        Rectangle(6, 14)
+            with BuildSketch(top), GridLocations(0, 22, 1, 3), Locations((x, 0)):
+                Rectangle(6, 14)
             extrude(amount=-16, mode=Mode.SUBTRACT)
     return bp.part
 
@@ -317,7 +314,7 @@ def run_worker(args, mesher, case_name, out_path) -> dict:
     cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", mesher, case_name, out_path,
            str(args.repeat), repr(args.scale), str(args.step)]
     try:
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=args.timeout)
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=args.timeout, check=False)
     except subprocess.TimeoutExpired:
         return dict(error=f"timeout after {args.timeout:g} s")
     rpath = Path(out_path + ".json")
@@ -328,9 +325,8 @@ def run_worker(args, mesher, case_name, out_path) -> dict:
 
 
 def versions() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
     import platform
+    from importlib.metadata import PackageNotFoundError, version
 
     out = [f"Python {platform.python_version()}"]
     for pkg in ("delvor", "numba", "numpy", "build123d", "bd_warehouse", "cadquery-ocp-novtk", "gmsh"):
