@@ -26,7 +26,7 @@ __all__ = ["refine"]
 
 
 def refine(mesh, size, *, min_angle: float = 30.0, split_boundary: bool = True, smooth: bool = True,
-           max_points: int = 20_000_000):
+           gradation: float = 0.5, max_points: int = 20_000_000):
     """Refine ``mesh`` (a :class:`Mesh2D` or a :class:`SurfaceMesh`) locally for a new ``size``.
 
     Parameters
@@ -35,6 +35,10 @@ def refine(mesh, size, *, min_angle: float = 30.0, split_boundary: bool = True, 
         The target edge length: a per-node array on the current mesh (interpolated linearly inside each
         triangle, eq. 6), a per-triangle array (each node takes the smallest value of its triangles), a
         callable ``f(x, y)`` (``f(x, y, z)`` for a SurfaceMesh), or a number.
+    gradation
+        For array sizes: the size may grow by at most this much per unit of distance along the mesh
+        edges (h_v <= h_u + gradation * |uv|), so a small target next to a large one is reached through a
+        graded band of good triangles instead of a jump (0 turns it off).
     split_boundary
         Split boundary segments longer than sqrt(2) times the new size at their midpoints (Mesh2D only;
         a SurfaceMesh keeps its CAD edge nodes, so it stays conforming).
@@ -44,6 +48,8 @@ def refine(mesh, size, *, min_angle: float = 30.0, split_boundary: bool = True, 
     if not isinstance(mesh, Mesh2D):
         raise InvalidInput(f"refine takes a delvor.Mesh2D or SurfaceMesh, got {type(mesh).__name__}")
     node_size, field = _node_sizes(mesh.points, mesh.triangles, size)
+    if field.implicit and gradation > 0:
+        node_size = _limit_gradient(mesh.points, mesh.triangles, node_size, gradation)
     return _refine_2d(mesh, node_size, field, min_angle=min_angle, split_boundary=split_boundary,
                       smooth=smooth, max_points=max_points)
 
@@ -74,6 +80,21 @@ def _node_sizes(points, triangles, size):
     else:
         node = arr.copy()
     return node, make_size_field(None, (0, 0, 1, 1))
+
+
+def _limit_gradient(points, triangles, h, beta):
+    """Smallest sizes with h_v <= h_u + beta |uv| along every edge, not above the given ones."""
+    e = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]])
+    length = np.linalg.norm(points[e[:, 0]] - points[e[:, 1]], axis=1)
+    h = h.copy()
+    for _ in range(200):
+        cand = h[e[:, 0]] + beta * length
+        new = h.copy()
+        np.minimum.at(new, e[:, 1], cand)
+        if np.array_equal(new, h):
+            break
+        h = new
+    return h
 
 
 def _workspace(points, triangles, neighbors, node_size) -> Workspace:

@@ -315,7 +315,7 @@ def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ
         else:
             if placement != 0:
                 xj, yj = frontal_node(ax, ay, bx, by, cx, cy, dc)
-            if rc > 3.0 * dc / SQRT3:
+            if rc > 1.5 * dc / SQRT3:
                 # the shape test's lower limit is for the later stage (section 5.3); an element still far
                 # too large is split whatever its rho, or a coarse boundary could never be refined
                 rho = 3
