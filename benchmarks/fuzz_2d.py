@@ -54,6 +54,114 @@ def random_case(rng: np.random.Generator) -> dict:
     return R.case_json(loops, size, options, seed=seed, generator="random", kind=kind, scale=scale, far=far)
 
 
+def lattice_domain(rng: np.random.Generator):
+    """A random orthogonal polygon on an integer lattice (a union of lattice cells, its boundary traced
+    cell by cell) with lattice-square holes: every node collinear with many others and cocircular with
+    its neighbours."""
+    n = int(rng.integers(4, 14))
+    grid = np.zeros((n + 2, n + 2), bool)
+    grid[1 + n // 2, 1 + n // 2] = True
+    for _ in range(int(rng.integers(n, n * n))):  # grow a 4-connected blob without holes
+        cand = np.argwhere(~grid[1:-1, 1:-1]) + 1
+        nb = grid[cand[:, 0] - 1, cand[:, 1]] | grid[cand[:, 0] + 1, cand[:, 1]] | \
+            grid[cand[:, 0], cand[:, 1] - 1] | grid[cand[:, 0], cand[:, 1] + 1]
+        cand = cand[nb]
+        i, j = cand[int(rng.integers(0, len(cand)))]
+        trial = grid.copy()
+        trial[i, j] = True
+        if _simply_connected(trial):
+            grid = trial
+    outer = _trace(grid)
+    holes = []
+    for i, j in np.argwhere(grid[1:-1, 1:-1]) + 1:  # holes: quarter cells inside cells surrounded by cells
+        if grid[i - 1:i + 2, j - 1:j + 2].all() and rng.random() < 0.3:
+            holes.append(np.array([(i + 0.25, j + 0.25), (i + 0.25, j + 0.75), (i + 0.75, j + 0.75),
+                                   (i + 0.75, j + 0.25)]))
+    return [outer] + holes
+
+
+def _simply_connected(grid) -> bool:
+    from scipy import ndimage
+
+    return ndimage.label(grid)[1] == 1 and ndimage.label(~grid)[1] == 1
+
+
+def _trace(grid) -> np.ndarray:
+    """The boundary of a simply connected set of lattice cells, as unit steps, counter-clockwise."""
+    edges = {}
+    for i, j in np.argwhere(grid):
+        for a, b in (((i, j), (i + 1, j)), ((i + 1, j), (i + 1, j + 1)), ((i + 1, j + 1), (i, j + 1)),
+                     ((i, j + 1), (i, j))):
+            if (b, a) in edges:
+                del edges[(b, a)]
+            else:
+                edges[(a, b)] = True
+    nxt = {a: b for a, b in edges}
+    start = min(nxt)
+    loop, p = [start], nxt[start]
+    while p != start:
+        loop.append(p)
+        p = nxt[p]
+    return np.array(loop, float)
+
+
+def many_holes_domain(rng: np.random.Generator):
+    """A square with 20..300 small holes on a jittered grid."""
+    k = int(rng.integers(5, 18))
+    outer = R.polyline([(0, 0), (1, 0), (1, 1), (0, 1)], 1.0 / (k * 2))
+    holes = []
+    cell = 1.0 / k
+    for i in range(k):
+        for j in range(k):
+            if rng.random() < 0.8:
+                r = cell * rng.uniform(0.05, 0.3)
+                c = ((i + 0.5) * cell + rng.uniform(-0.1, 0.1) * cell, (j + 0.5) * cell + rng.uniform(-0.1, 0.1) * cell)
+                holes.append(R.regular(int(rng.integers(3, 9)), r, c, rng.uniform(0, 1))[::-1])
+    return [outer] + holes
+
+
+EXTREME_OPTIONS = {
+    "min_angle": [0.0, 20.0, 34.0], "size_ratio": [0.5, 1.0, 3.0, 100.0], "rho_min": [3, 5, 12],
+    "spacing_factor": [0.3, 0.7071, 1.0], "shape_spacing_factor": [0.1, 0.5, 1.0],
+    "placement": ["eq4", "frontal", "auto"], "smooth": [True, False], "smooth_iterations": [1, 4, 50],
+    "relaxation": [0.0, 0.7, 2.0], "refine": [True, True, True, False],
+}
+
+
+def adversarial_case(rng: np.random.Generator, mode: str) -> dict:
+    """A case of one of the harder kinds: lattice polygons, many holes, steep size fields, extreme options."""
+    seed = int(rng.integers(0, 2**32))
+    g = np.random.default_rng(seed)
+    if mode == "lattice":
+        loops = lattice_domain(g)
+        h = float(g.choice([0.25, 0.5, 1.0]))
+    elif mode == "holes":
+        loops = many_holes_domain(g)
+        h = float(g.uniform(0.01, 0.05))
+    else:
+        loops, h = R.random_domain(g)
+    size = h
+    if mode == "graded":  # a size from h / 30 to 3 h within the domain
+        c = np.concatenate(loops)[int(g.integers(0, sum(len(lp) for lp in loops)))]
+        size = {"radial": [float(c[0]), float(c[1]), h / 30, 3 * h, float(g.uniform(0.05, 1.0))]}
+    elif g.random() < 0.3:
+        size = None
+    options = {}
+    if mode == "options":
+        options = {k: v[int(g.integers(0, len(v)))] for k, v in EXTREME_OPTIONS.items() if g.random() < 0.6}
+    scale = 10.0 ** g.uniform(-3, 3) if g.random() < 0.5 else 1.0
+    far = [0.0, 1e5][int(g.integers(0, 2))]
+    offset = far * scale * np.array([0.6, 0.8])
+    loops = R.transform(loops, scale, g.uniform(0, 6.3) if g.random() < 0.5 else 0.0, offset)
+    if isinstance(size, float):
+        size *= scale
+    elif isinstance(size, dict):
+        cx, cy, h0, h1, r = size["radial"]
+        p = R.transform([np.array([[cx, cy]])], scale, 0.0, offset)[0][0]
+        size = {"radial": [float(p[0]), float(p[1]), h0 * scale, h1 * scale, r * scale]}
+    return R.case_json(loops, size, options, seed=seed, generator=mode)
+
+
 def catalogue_cases() -> list[tuple[str, dict]]:
     out = []
     for name, (loops, sizes, movable) in R.catalogue().items():
@@ -73,6 +181,8 @@ def main(argv=None) -> int:
     p.add_argument("--memory", type=float, default=4.0, help="memory cap of the worker in GiB")
     p.add_argument("--catalogue-only", action="store_true", help="only the near-degenerate catalogue")
     p.add_argument("--no-catalogue", action="store_true", help="only random cases")
+    p.add_argument("--mode", default="random", choices=["random", "lattice", "holes", "graded", "options", "mixed"],
+                   help="kind of generated case (mixed: all kinds in turn)")
     p.add_argument("--save", type=Path, help="folder for failing inputs (robust_2d_fuzz_*.json)")
     p.add_argument("--quiet", action="store_true")
     args = p.parse_args(argv)
@@ -82,7 +192,11 @@ def main(argv=None) -> int:
         cases += catalogue_cases()
     if not args.catalogue_only:
         rng = np.random.default_rng(args.seed)
-        cases += [(f"random-{args.seed}-{i}", random_case(rng)) for i in range(args.cases)]
+        modes = ["random", "lattice", "holes", "graded", "options"] if args.mode == "mixed" else [args.mode]
+        for i in range(args.cases):
+            mode = modes[i % len(modes)]
+            case = random_case(rng) if mode == "random" else adversarial_case(rng, mode)
+            cases.append((f"{mode}-{args.seed}-{i}", case))
 
     statuses: Counter = Counter()
     failures = []
@@ -93,7 +207,7 @@ def main(argv=None) -> int:
             reply = w.run(case, args.timeout)
             statuses[reply["status"]] += 1
             if reply["status"] == "ok":
-                times.append(reply["time"])
+                times.append((reply["time"], label))
                 tris.append(reply["n_triangles"])
                 if "min_angle" in reply:
                     angles.append((reply["min_angle"], label))
@@ -115,13 +229,14 @@ def main(argv=None) -> int:
 
     print("\ndelvor 2D fuzz summary")
     print(f"  cases run        {len(cases)} ({sum(1 for c in cases if c[1]['generator'] == 'catalogue')} catalogue, "
-          f"{sum(1 for c in cases if c[1]['generator'] == 'random')} random, seed {args.seed})")
+          f"{sum(1 for c in cases if c[1]['generator'] != 'catalogue')} generated ({args.mode}), seed {args.seed})")
     print(f"  outcomes         {dict(statuses)}")
     print(f"  failures         {len(failures)}")
     if times:
-        t = np.array(times)
-        print(f"  mesh time        median {np.median(t) * 1e3:.1f} ms, max {t.max():.2f} s "
-              f"(timeout {args.timeout:g} s)")
+        t = np.array([v for v, _ in times])
+        slow = max(times)
+        print(f"  mesh time        median {np.median(t) * 1e3:.1f} ms, max {slow[0]:.2f} s ({slow[1]}; "
+              f"timeout {args.timeout:g} s)")
         print(f"  triangles        median {int(np.median(tris))}, max {max(tris)}")
     if angles:
         a = np.array([v for v, _ in angles])
