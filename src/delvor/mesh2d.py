@@ -23,6 +23,13 @@ def triangle_quality(points: np.ndarray, triangles: np.ndarray) -> dict[str, np.
     """
     p = np.asarray(points, dtype=np.float64)
     t = np.asarray(triangles, dtype=np.int64)
+    # measure at unit scale (an exact power-of-two scaling): products of lengths stay in range
+    e = 0
+    if len(p):
+        span = float(np.max(np.ptp(p, axis=0))) if len(p) > 1 else 0.0
+        if span > 0 and np.isfinite(span):
+            e = int(np.frexp(span)[1])
+            p = np.ldexp(p, -e)
     a, b, c = p[t[:, 0]], p[t[:, 1]], p[t[:, 2]]
     e0 = np.hypot(*(b - a).T)  # side 0: corner 0 -> 1
     e1 = np.hypot(*(c - b).T)  # side 1: corner 1 -> 2
@@ -39,7 +46,10 @@ def triangle_quality(points: np.ndarray, triangles: np.ndarray) -> dict[str, np.
             return np.degrees(np.arccos(np.clip((x * x + y * y - opp * opp) / (2 * x * y), -1.0, 1.0)))
 
         angles = np.stack([ang(e1, e0, e2), ang(e2, e0, e1), ang(e0, e1, e2)], axis=1)
-    return dict(angles=angles, gamma=gamma, area=area, edges=np.stack([e0, e1, e2], axis=1))
+    edges = np.stack([e0, e1, e2], axis=1)
+    if e:
+        area, edges = np.ldexp(area, 2 * e), np.ldexp(edges, e)
+    return dict(angles=angles, gamma=gamma, area=area, edges=edges)
 
 
 @dataclass(frozen=True)

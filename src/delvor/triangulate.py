@@ -135,19 +135,24 @@ def triangulate(
     if placement not in _PLACEMENTS:
         raise InvalidInput(f"option placement must be one of {sorted(_PLACEMENTS)}, got {placement!r}")
     spacing_factor = _option(spacing_factor, "spacing_factor", 0.3, 1.0)
-    shape_spacing_factor = _option(shape_spacing_factor, "shape_spacing_factor", 0.1, 1.0)
+    shape_spacing_factor = _option(shape_spacing_factor, "shape_spacing_factor", 0.25, 1.0)
     relaxation = _option(relaxation, "relaxation", 0.0, 2.0)
     smooth_iterations = int(_option(smooth_iterations, "smooth_iterations", 0, 1000))
     max_points = int(_option(max_points, "max_points", 3, 2**62))
     nb = len(dom.points)
     if nb > max_points:
         raise TooManyPoints(f"the boundary alone has {nb} nodes, more than max_points={max_points}")
+    # work at unit scale: a power-of-two scaling is exact, so every predicate keeps its sign, and lengths,
+    # areas and circumradii can neither overflow nor underflow (the result is scaled back exactly)
+    user_dom, exp = dom, _scale_exponent(dom)
+    if exp:
+        dom, size = _scaled(dom, size, -exp)
     field = make_size_field(size, dom.bbox)
     estimate = field.estimate_nodes(dom.area, dom.bbox) if refine else 0.0
-    if nb + estimate > max_points:
-        raise TooManyPoints(
-            f"size {size!r} would need about {int(nb + estimate):,} nodes, more than max_points={max_points:,}"
-        )
+    if not math.isfinite(estimate) or nb + estimate > max_points:
+        what = f"size {_describe(size, exp)}"
+        need = f"about {int(nb + estimate):,}" if math.isfinite(estimate) else "more than 10^308"
+        raise TooManyPoints(f"{what} would need {need} nodes, more than max_points={max_points:,}")
 
     sin2_min = math.sin(math.radians(min_angle)) ** 2
     ws = Workspace(nb, nb + 4 + int(1.25 * estimate) + 64)
@@ -185,7 +190,9 @@ def triangulate(
     else:
         ws.H[:nb] = field.at(dom.points)
     # every loop has a bound: refinement may not run past a generous multiple of the expected node count
-    node_bound = min(max_points, int(nb + 8 * estimate + 10_000))
+    # (closer spacing factors admit proportionally more nodes: 8 x at the paper's 1/sqrt(2))
+    f2 = 2.0 * min(spacing_factor, shape_spacing_factor) ** 2
+    node_bound = min(max_points, int(nb + 8 * estimate / f2 + 10_000))
 
     # 4. refinement (section 5)
     if refine:
@@ -226,7 +233,7 @@ def triangulate(
         if debug:
             _check(ws, dom, delaunay=True, stage="smoothing")
 
-    mesh = _compact(ws, dom, field, timings)
+    mesh = _compact(ws, user_dom, field, timings, exp)
     mesh.info.update(
         tested=int(ws.RS[RS_TESTED]), inserted=int(ws.RS[RS_INSERTED]),
         rejected_location=int(ws.RS[RS_REJECT_LOCATION]), rejected_spacing=int(ws.RS[RS_REJECT_SPACING]),
@@ -234,6 +241,41 @@ def triangulate(
     )
     mesh.info["time"] = time.perf_counter() - t_start
     return mesh
+
+
+def _scale_exponent(dom) -> int:
+    """e such that the domain's extent times 2**-e is about 1; 0 when it is within 2**+-30 already."""
+    xmin, ymin, xmax, ymax = dom.bbox
+    span = max(xmax - xmin, ymax - ymin)
+    e = int(np.frexp(span)[1])
+    return e if abs(e) > 30 else 0
+
+
+def _scaled(dom, size, e: int):
+    """The domain and the size scaled by 2**e (exact)."""
+    import dataclasses
+
+    xmin, ymin, xmax, ymax = dom.bbox
+    pts = np.ldexp(dom.points, e)
+    bbox = tuple(float(np.ldexp(v, e)) for v in (xmin, ymin, xmax, ymax))
+    dom = dataclasses.replace(dom, points=pts, area=float(np.ldexp(dom.area, 2 * e)), bbox=bbox)
+    if size is None or isinstance(size, (bool, np.bool_)):
+        return dom, size
+    if callable(size):
+        f = size
+        return dom, lambda x, y: np.ldexp(np.asarray(f(np.ldexp(x, -e), np.ldexp(y, -e)), dtype=np.float64), e)
+    try:
+        return dom, float(np.ldexp(float(size), e))
+    except (TypeError, ValueError):
+        return dom, size  # make_size_field names the bad value
+
+
+def _describe(size, exp: int) -> str:
+    if size is None:
+        return "from the boundary spacing"
+    if callable(size):
+        return "field"
+    return f"{float(np.ldexp(float(size), exp)):g}" if exp else f"{size!r}"
 
 
 def _run_refine(ws: Workspace, field, params: np.ndarray, max_points: int, node_bound: int) -> None:
@@ -295,11 +337,15 @@ def _arrays(ws: Workspace):
     return points, tri, nbr, H
 
 
-def _compact(ws: Workspace, dom, field, timings) -> Mesh2D:
-    """The result value: dead slots and fictitious nodes dropped, KLM and NEXT renumbered."""
+def _compact(ws: Workspace, dom, field, timings, exp: int = 0) -> Mesh2D:
+    """The result value: dead slots and fictitious nodes dropped, KLM and NEXT renumbered, scaled back."""
     points, tri, nbr, H = _arrays(ws)
     if not field.implicit:
         H = field.at(points)
+    if exp:
+        points = np.ldexp(points, exp)
+        points[: ws.n_fixed] = dom.points  # identical already (exact scaling); the input, to the bit
+        H = np.ldexp(H, exp)
     return Mesh2D(
         points=points,
         triangles=tri,
