@@ -8,6 +8,7 @@ passing ``check_mesh`` with its segments, straight-edged faces with exactly thei
 
 from __future__ import annotations
 
+import faulthandler
 import math
 import re
 
@@ -36,6 +37,17 @@ from delvor.cad import occ  # noqa: E402
 from delvor.kernel.checks import check_mesh  # noqa: E402
 
 NAMED = re.compile(r"\b(face|edge) \d+ at \(")
+
+
+#: A test still running after this long has hung: the run stops with every thread's traceback.
+WATCHDOG_SECONDS = 600
+
+
+@pytest.fixture(autouse=True)
+def _watchdog():
+    faulthandler.dump_traceback_later(WATCHDOG_SECONDS, exit=True)
+    yield
+    faulthandler.cancel_dump_traceback_later()
 
 
 # ---------------------------------------------------------------------------------------------------------

@@ -9,6 +9,7 @@ stderr and a non-zero exit status, without a traceback (run in real processes).
 
 from __future__ import annotations
 
+import faulthandler
 import math
 import re
 import subprocess
@@ -26,6 +27,17 @@ SQ = [(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0)]
 NUM = r"-?\d+(?:\.\d*)?(?:e[+-]?\d+)?"
 XY = rf"\({NUM}, {NUM}\)"
 XYZ = rf"\({NUM}, {NUM}, {NUM}\)"
+
+
+#: A test still running after this long has hung: the run stops with every thread's traceback.
+WATCHDOG_SECONDS = 600
+
+
+@pytest.fixture(autouse=True)
+def _watchdog():
+    faulthandler.dump_traceback_later(WATCHDOG_SECONDS, exit=True)
+    yield
+    faulthandler.cancel_dump_traceback_later()
 
 
 @dataclass
@@ -165,8 +177,7 @@ ROWS = [
         tri([SQ], 0.01, max_points=1000), delvor.TooManyPoints, [r"size 0\.01", r"about 184,\d{3} nodes",
                                                                  "max_points=1,000"]),
     Row("size_far_too_small", "a size so small that its square underflows (1e-200)", tri([SQ], 1e-200),
-        delvor.TooManyPoints, ["max_points"],
-        xfail="triangulate formats int(inf) nodes into the TooManyPoints message and raises OverflowError"),
+        delvor.TooManyPoints, [r"size 1e-200", r"more than 10\^308 nodes", "max_points"]),
     Row("bad_option", "an option out of range", tri([SQ], 1.0, min_angle=80), delvor.InvalidInput,
         ["option min_angle", r"\[0\.0, 34\.0\]", "80"]),
     # ---- CAD -------------------------------------------------------------------------------------------
@@ -188,12 +199,10 @@ ROWS = [
         needs="OCP"),
     Row("cad_size_exceeds_max_points", "a CAD size that would exceed max_points",
         lambda: delvor.mesh(_ocp_box(), 0.05, max_points=2000), delvor.TooManyPoints,
-        [rf"face \d+ at {XYZ}", "max_points"], needs="OCP"),
-    Row("cad_size_far_below_model", "a CAD size 2e-5 of the model size", lambda: delvor.mesh(_ocp_box(), 2e-4),
-        delvor.TooManyPoints, [rf"face \d+ at {XYZ}", "max_points", "!object at 0x"], needs="OCP", warm=False,
-        xfail="the CAD layer samples every edge at the requested size before the node estimate: 3 s for "
-        "1e-4 on a 10 mm box, 29 s for 1e-5, a MemoryError for 1e-6 on a 30 mm plate; and the TooManyPoints "
-        "message shows the ConeField object's repr as the size"),
+        [r"size 0\.05", r"on 6 planar faces", r"face 0 alone", "max_points=2,000", "!object at 0x"], needs="OCP"),
+    Row("cad_size_far_below_model", "a CAD size 1e-7 of the model size", lambda: delvor.mesh(_ocp_box(), 1e-6),
+        delvor.TooManyPoints, [r"size 1e-06", r"planar faces", r"face \d+ alone", "max_points", "!object at 0x"],
+        needs="OCP"),
     Row("step_missing", "a missing STEP file", lambda: delvor.mesh(MISSING_STEP, 1.0), delvor.CADFileError,
         ["not found", re.escape(str(MISSING_STEP))], needs="OCP"),
     Row("step_corrupt", "a corrupt STEP file", lambda: delvor.mesh(CORRUPT_STEP, 1.0), delvor.CADFileError,
@@ -259,10 +268,7 @@ CLI_ROWS = {
     "cli_size_zero": (["{tmp}/box.brep", "-s", "0"], 2, ["positive"]),
     "cli_size_exceeds_max_points": (["{tmp}/box.brep", "-s", "0.001"], 1, ["max_points", "!object at 0x"]),
 }
-CLI_XFAIL = {
-    "cli_size_exceeds_max_points": "the TooManyPoints message of a CAD face shows the size as the ConeField "
-    "object's repr ('size <delvor.cad._field.ConeField object at 0x...> would need ...')",
-}
+CLI_XFAIL: dict[str, str] = {}  # name -> the known bug that makes the row fail today (strict xfail)
 
 
 @pytest.fixture(scope="module")

@@ -3,6 +3,7 @@ from several threads (the kernels release the GIL) give results identical to ser
 
 from __future__ import annotations
 
+import faulthandler
 import gc
 import hashlib
 import math
@@ -15,6 +16,17 @@ import pytest
 import delvor
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/status")
+
+
+#: A test still running after this long has hung: the run stops with every thread's traceback.
+WATCHDOG_SECONDS = 600
+
+
+@pytest.fixture(autouse=True)
+def _watchdog():
+    faulthandler.dump_traceback_later(WATCHDOG_SECONDS, exit=True)
+    yield
+    faulthandler.cancel_dump_traceback_later()
 
 
 def rss_bytes() -> int:

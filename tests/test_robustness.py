@@ -362,6 +362,11 @@ def evaluate(case: dict) -> dict:
     """Mesh one case (twice unless ``repeat`` is false) and report what happened."""
     import delvor
 
+    if "_probe" in case:  # the harness's own test: stall or allocate on request
+        if case["_probe"] == "sleep":
+            time.sleep(3600)
+        np.ones(int(case["_bytes"]) // 8)
+        return {"status": "ok"}
     loops = [np.asarray(lp, dtype=float).reshape(-1, 2) for lp in case["loops"]]
     options = dict(case.get("options") or {})
     t0 = time.perf_counter()
@@ -624,14 +629,18 @@ def test_fixture_replays(worker, path):
         assert reply["status"] == "error" and reply["error"] == expect, failure_text(case, reply)
 
 
-def test_worker_reports_hangs_and_crashes_instead_of_dying():
-    """The harness itself: a case that never ends is a hang, a dead worker is a crash, and the worker
-    restarts for the next case."""
-    with Worker() as w:
-        assert w.run(case_json([[(0, 0), (1, 0), (0, 1)]], 0.5))["status"] == "ok"
+def test_worker_reports_hangs_crashes_and_the_memory_cap_instead_of_dying():
+    """The harness itself: a case that does not end is a hang, a dead worker a crash, an allocation past the
+    cap a MemoryError; the worker restarts for the next case."""
+    square = case_json([[(0, 0), (1, 0), (0, 1)]], 0.5)
+    with Worker(memory_bytes=3 * 2**30) as w:
+        assert w.run(square)["status"] == "ok"
+        reply = w.run({"_probe": "sleep"}, timeout=1.0)
+        assert reply["status"] == "hang"
+        assert w.run(square)["status"] == "ok"
         w.proc.send_signal(9)
-        time.sleep(0.2)
-        reply = w._ask(case_json([[(0, 0), (1, 0), (0, 1)]], 0.5), 30)
-        assert reply["status"] == "crash"
-        assert w.run(case_json([[(0, 0), (1, 0), (0, 1)]], 0.5))["status"] == "ok"
-        assert w.starts == 2
+        w.proc.wait()
+        assert w._ask(square, 30)["status"] == "crash"
+        assert w.run({"_probe": "allocate", "_bytes": 8 * 2**30})["error"] == "MemoryError"
+        assert w.run(square)["status"] == "ok"
+        assert w.starts == 3
