@@ -122,7 +122,7 @@ def many_holes_domain(rng: np.random.Generator):
 
 EXTREME_OPTIONS = {
     "min_angle": [0.0, 20.0, 34.0], "size_ratio": [0.5, 1.0, 3.0, 100.0], "rho_min": [3, 5, 12],
-    "spacing_factor": [0.3, 0.7071, 1.0], "shape_spacing_factor": [0.1, 0.5, 1.0],
+    "spacing_factor": [0.3, 0.7071, 1.0], "shape_spacing_factor": [0.25, 0.5, 1.0],
     "placement": ["eq4", "frontal", "auto"], "smooth": [True, False], "smooth_iterations": [1, 4, 50],
     "relaxation": [0.0, 0.7, 2.0], "refine": [True, True, True, False],
 }
@@ -200,7 +200,7 @@ def main(argv=None) -> int:
 
     statuses: Counter = Counter()
     failures = []
-    times, tris, angles, not_delaunay = [], [], [], []
+    times, tris, angles, not_delaunay, on_segment = [], [], [], [], []
     t_start = time.perf_counter()
     with R.Worker(memory_bytes=int(args.memory * 2**30)) as w:
         for i, (label, case) in enumerate(cases):
@@ -213,6 +213,8 @@ def main(argv=None) -> int:
                     angles.append((reply["min_angle"], label))
                 if not reply.get("delaunay", True):
                     not_delaunay.append(label)
+                if reply.get("on_segment"):
+                    on_segment.append((label, reply["on_segment"], reply["on_segment_example"]))
             else:
                 failures.append((label, case, reply))
                 if not args.quiet:
@@ -245,6 +247,8 @@ def main(argv=None) -> int:
               f"lowest {low[0]:.3g} ({low[1]})")
     print(f"  not Delaunay     {len(not_delaunay)} of the meshes (sides other than input segments failing incircle)"
           + (f", e.g. {not_delaunay[:3]}" if not_delaunay else ""))
+    print(f"  on a segment     {len(on_segment)} of the meshes have interior nodes within 1e-9 of a boundary segment "
+          f"(the apex of a flat triangle)" + (f", e.g. {on_segment[:3]}" if on_segment else ""))
     print(f"  worker starts    {starts}")
     print(f"  wall time        {wall:.0f} s")
     for label, case, reply in failures[:50]:

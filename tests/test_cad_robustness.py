@@ -14,6 +14,8 @@ import re
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 pytest.importorskip("build123d")
 
@@ -335,6 +337,37 @@ def test_compound_of_overlapping_solids():
     out = mesh_or_named_error(compound(a, b), 2.0)
     if not isinstance(out, Exception):
         assert len(out.face_meshes) == 12
+
+
+# ---------------------------------------------------------------------------------------------------------
+# random prisms: star-shaped outlines with star-shaped holes, at any scale
+# ---------------------------------------------------------------------------------------------------------
+
+
+def _star(rng, n, radius, centre=(0.0, 0.0), rmin=0.5):
+    gaps = rng.uniform(0.6, 1.0, n)
+    t = rng.uniform(0, 2 * np.pi) + np.cumsum(gaps * 2 * np.pi / gaps.sum())
+    r = radius * rng.uniform(rmin, 1.0, n)
+    return [(centre[0] + a * math.cos(b), centre[1] + a * math.sin(b)) for a, b in zip(r, t)]
+
+
+@settings(max_examples=12, deadline=None, derandomize=True)
+@given(st.integers(0, 2**32 - 1), st.floats(-2.0, 2.0))
+def test_random_prisms_with_holes_are_watertight_with_their_volume(seed, log_scale):
+    rng = np.random.default_rng(seed)
+    s = 10.0**log_scale
+    outer = _star(rng, int(rng.integers(8, 16)), s)  # angular gaps < pi / 2: contains the disk of radius 0.35 s
+    holes, disks = [], []
+    for _ in range(int(rng.integers(0, 4))):
+        r = s * rng.uniform(0.04, 0.1)
+        c = rng.uniform(-0.2, 0.2, 2) * s
+        if all(np.hypot(*(c - c2)) > r + r2 + 0.02 * s for c2, r2 in disks):
+            disks.append((c, r))
+            holes.append(_star(rng, int(rng.integers(3, 9)), r, c, rmin=0.4))
+    shape = BRepPrimAPI_MakePrism(planar_face(outer, *holes), gp_Vec(0, 0, 0.3 * s)).Shape()
+    sm = delvor.mesh(shape, s * rng.uniform(0.05, 0.2))
+    check_valid(sm, shape, watertight=True)
+    assert sm.volume() == pytest.approx(volume_of(shape), rel=1e-9)
 
 
 # ---------------------------------------------------------------------------------------------------------

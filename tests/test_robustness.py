@@ -207,6 +207,31 @@ def _staircase(n=8):
     return [polyline(pts, 1.0)]
 
 
+def _spiral(turns=3.0, width=0.04, h=0.02):
+    """A corridor of constant width winding ``turns`` times around the origin (an Archimedean spiral of
+    pitch 3 * width, offset by width / 2 on each side): long walks for point location."""
+    pitch = 3 * width
+    t = np.linspace(0.6 * 2 * np.pi, turns * 2 * np.pi, int(turns * 2 * np.pi * pitch * turns / h) + 2)
+    c = np.c_[pitch * t / (2 * np.pi) * np.cos(t), pitch * t / (2 * np.pi) * np.sin(t)]
+    d = np.gradient(c, axis=0)
+    nrm = np.c_[-d[:, 1], d[:, 0]] / np.hypot(d[:, 0], d[:, 1])[:, None]
+    outer = c - 0.5 * width * nrm
+    inner = c + 0.5 * width * nrm
+    return [np.concatenate([outer, inner[::-1]])]
+
+
+def _comb(teeth=40, length=1.0, gap=0.004, h=0.02):
+    """A comb of ``teeth`` long teeth ``gap`` wide and ``gap`` apart on a base: many nearly touching
+    parallel sides."""
+    w = 2 * teeth * gap
+    pts = [(0.0, -0.1), (w, -0.1)]
+    for k in range(teeth - 1, -1, -1):  # right to left: the notch floor, then up, across and down the tooth
+        right, left = (2 * k + 1) * gap, 2 * k * gap
+        pts += [((2 * k + 2) * gap, 0.0), (right, 0.0), (right, length), (left, length)]
+    pts.append((0.0, 0.0))
+    return [polyline(pts, h)]
+
+
 def catalogue():
     """The near-degenerate cases: ``name -> (loops, sizes, transformable)`` at unit scale.
 
@@ -265,6 +290,9 @@ def catalogue():
         "wedge_1deg_coarse": (_wedge(1.0, np.inf), [None, 0.05], True),
         "notch_1deg": (_notch(1.0, 0.02), [0.02, None], True),
         "spikes_1deg": (_spikes(1.0, 6, 0.05), [0.05, None], True),
+        # long winding corridors and many thin parallel teeth
+        "spiral_corridor": (_spiral(), [0.02, None], True),
+        "comb_teeth": (_comb(), [0.02, None], True),
         "hole_with_1deg_tip": (
             [polyline([(0, 0), (1, 0), (1, 1), (0, 1)], 0.05), _wedge(1.0, 0.02)[0] * 0.8 + (0.1, 0.5)],
             [0.05], True),
@@ -346,6 +374,28 @@ def mesh_problem(m, loops) -> str | None:
     return None
 
 
+def near_segment_nodes(m, rel: float = 1e-9) -> list[tuple[int, int, float]]:
+    """Interior nodes lying within ``rel`` times a boundary segment's length of that segment, as
+    ``(segment, node, parameter along the segment)``.
+
+    Such a node is the apex of the triangle on the segment (any node that close to the segment's interior
+    would lie inside that triangle otherwise), so only those apexes are measured: height over length.
+    """
+    t, nbr = np.asarray(m.triangles), np.asarray(m.neighbors)
+    j, i = np.nonzero(nbr < 0)  # sides without neighbour: the boundary segments
+    a, b, c = t[j, i], t[j, (i + 1) % 3], t[j, (i + 2) % 3]
+    inner = c >= m.n_boundary_nodes
+    a, b, c = a[inner], b[inner], c[inner]
+    P = np.asarray(m.points)
+    d, w = P[b] - P[a], P[c] - P[a]
+    L2 = (d * d).sum(axis=1)
+    height = np.abs(d[:, 0] * w[:, 1] - d[:, 1] * w[:, 0]) / L2  # over the length
+    along = (w * d).sum(axis=1) / L2
+    hit = np.flatnonzero((height < rel) & (along > 0) & (along < 1))
+    seg_of = {(int(x), int(y)): k for k, (x, y) in enumerate(np.asarray(m.boundary))}
+    return [(seg_of.get((int(a[h]), int(b[h])), -1), int(c[h]), float(along[h])) for h in hit]
+
+
 def _is_delaunay(m) -> bool:
     """Whether every side that is not an input segment is locally Delaunay (exact incircle)."""
     from delvor.errors import KernelFailure
@@ -387,6 +437,10 @@ def evaluate(case: dict) -> dict:
     if m.n_triangles:
         out["min_angle"] = float(delvor.mesh2d.triangle_quality(m.points, m.triangles)["angles"].min())
     out["delaunay"] = _is_delaunay(m)
+    on = near_segment_nodes(m)
+    if on:
+        out["on_segment"] = len(on)
+        out["on_segment_example"] = on[0]
     if case.get("repeat", True):
         again = delvor.triangulate(loops, make_size(case.get("size")), **options)
         if _digest(again) != out["digest"]:
@@ -607,6 +661,29 @@ def test_random_collinear_and_cocircular_boundaries_mesh(worker, seed, eps, shap
     _ok(worker, case_json(loops, size, seed=seed))
 
 
+@st.composite
+def option_sets(draw):
+    """Any options within the ranges triangulate accepts."""
+    opts = {}
+    for name, strategy in (
+        ("min_angle", st.floats(0.0, 34.0)), ("size_ratio", st.floats(0.5, 100.0)), ("rho_min", st.integers(3, 12)),
+        ("spacing_factor", st.floats(0.3, 1.0)), ("shape_spacing_factor", st.floats(0.25, 1.0)),
+        ("relaxation", st.floats(0.0, 2.0)), ("smooth_iterations", st.integers(0, 20)), ("smooth", st.booleans()),
+        ("placement", st.sampled_from(["eq4", "frontal", "auto"])), ("refine", st.booleans()),
+        ("seed", st.integers(0, 2**31 - 1)),
+    ):
+        if draw(st.booleans()):
+            opts[name] = draw(strategy)
+    return opts
+
+
+@settings(max_examples=40, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2**32 - 1), option_sets(), st.sampled_from(["uniform", "implicit"]))
+def test_any_options_in_range_mesh(worker, seed, options, kind):
+    loops, h = random_domain(np.random.default_rng(seed))
+    _ok(worker, case_json(loops, h if kind == "uniform" else None, options, seed=seed))
+
+
 FIXTURE_FILES = sorted(FIXTURES.glob("robust_2d_*.json")) if FIXTURES.is_dir() else []
 
 
@@ -627,6 +704,14 @@ def test_fixture_replays(worker, path):
         assert reply["status"] == "ok", failure_text(case, reply)
     else:
         assert reply["status"] == "error" and reply["error"] == expect, failure_text(case, reply)
+    checks = case.get("checks", {})
+    if "no_node_on_segment" in checks:
+        assert "on_segment" not in reply, (
+            f"{reply['on_segment']} interior node(s) within 1e-9 of a boundary segment, e.g. (segment, node, "
+            f"parameter) = {reply['on_segment_example']}")
+    if "min_nodes" in checks:
+        assert reply["n_points"] >= checks["min_nodes"], f"{reply['n_points']} nodes, the size asks for about " \
+            f"{checks['min_nodes'] * 2}"
 
 
 def test_worker_reports_hangs_crashes_and_the_memory_cap_instead_of_dying():
