@@ -18,7 +18,6 @@ second run.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import time
@@ -30,7 +29,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
-import test_robustness as R  # noqa: E402 - the generators and the worker live with the tests
+import test_robustness as R
 
 
 def random_case(rng: np.random.Generator) -> dict:

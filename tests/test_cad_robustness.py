@@ -19,24 +19,24 @@ from hypothesis import strategies as st
 
 pytest.importorskip("build123d")
 
-from OCP.BRep import BRep_Builder  # noqa: E402
-from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut  # noqa: E402
-from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakePolygon, BRepBuilderAPI_Transform  # noqa: E402
-from OCP.BRepGProp import BRepGProp  # noqa: E402
-from OCP.BRepPrimAPI import (  # noqa: E402
+from OCP.BRep import BRep_Builder
+from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakePolygon, BRepBuilderAPI_Transform
+from OCP.BRepGProp import BRepGProp
+from OCP.BRepPrimAPI import (
     BRepPrimAPI_MakeBox,
     BRepPrimAPI_MakeCone,
     BRepPrimAPI_MakeCylinder,
     BRepPrimAPI_MakePrism,
     BRepPrimAPI_MakeSphere,
 )
-from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt, gp_Trsf, gp_Vec  # noqa: E402
-from OCP.GProp import GProp_GProps  # noqa: E402
-from OCP.TopoDS import TopoDS_Compound  # noqa: E402
+from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt, gp_Trsf, gp_Vec
+from OCP.GProp import GProp_GProps
+from OCP.TopoDS import TopoDS_Compound
 
-import delvor  # noqa: E402
-from delvor.cad import occ  # noqa: E402
-from delvor.kernel.checks import check_mesh  # noqa: E402
+import delvor
+from delvor.cad import occ
+from delvor.kernel.checks import check_mesh
 
 NAMED = re.compile(r"\b(face|edge) \d+ at \(")
 
@@ -130,11 +130,13 @@ def check_valid(sm, shape, *, watertight=False):
     assert planar <= meshed | skipped, f"planar faces neither meshed nor skipped: {planar - meshed - skipped}"
     for f, m in sm.face_meshes.items():
         check_mesh(m.points, m.triangles, m.neighbors, m.boundary)
-        assert np.array_equal(sm.points[sm.face_nodes[f][: m.n_boundary_nodes]],
-                              sm.points[sm.face_nodes[f][: m.n_boundary_nodes]])
-        if all(occ.Curve(e).kind == "line" for e in occ.ShapeMaps(maps.faces[f]).edges) and f not in skipped:
-            if not sm.info["collapsed_edges"]:
-                assert sm.area(f) == pytest.approx(area_of(maps.faces[f]), rel=1e-9)
+        origin, xd, yd, _ = (np.asarray(v, float) for v in sm.face_frames[f])
+        placed = origin + np.asarray(m.points)[:, :1] * xd + np.asarray(m.points)[:, 1:] * yd
+        scale = float(np.ptp(sm.points, axis=0).max()) or 1.0
+        assert np.allclose(placed, sm.points[sm.face_nodes[f]], rtol=0.0, atol=1e-9 * scale)
+        straight = all(occ.Curve(e).kind == "line" for e in occ.ShapeMaps(maps.faces[f]).edges)
+        if straight and f not in skipped and not sm.info["collapsed_edges"]:
+            assert sm.area(f) == pytest.approx(area_of(maps.faces[f]), rel=1e-9)
     return sm
 
 
@@ -351,7 +353,7 @@ def _star(rng, n, radius, centre=(0.0, 0.0), rmin=0.5):
     return [(centre[0] + a * math.cos(b), centre[1] + a * math.sin(b)) for a, b in zip(r, t)]
 
 
-@settings(max_examples=12, deadline=None, derandomize=True)
+@settings(max_examples=20, deadline=None, derandomize=True)
 @given(st.integers(0, 2**32 - 1), st.floats(-2.0, 2.0))
 def test_random_prisms_with_holes_are_watertight_with_their_volume(seed, log_scale):
     rng = np.random.default_rng(seed)

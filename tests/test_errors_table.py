@@ -106,23 +106,28 @@ def _cylinder_side_only():
     return delvor.mesh(shape, 1.0, faces=side)
 
 
-def _write(path: Path, text: str) -> Path:
-    path.write_text(text)
-    return path
+CORRUPT_STEP_TEXT = "ISO-10303-21;\nHEADER;\nthis is not a STEP file\n"
+FILES: dict[str, Path] = {}  # the CAD files of the rows, written in a temporary folder by _files
 
 
-TMP = Path(__import__("tempfile").mkdtemp(prefix="delvor-errors-"))
-CORRUPT_STEP = _write(TMP / "corrupt.step", "ISO-10303-21;\nHEADER;\nthis is not a STEP file\n")
-EMPTY_STEP = _write(TMP / "empty.step", "")
-MISSING_STEP = TMP / "missing.step"
+@pytest.fixture(scope="module", autouse=True)
+def _files(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("files")
+    FILES["missing"] = tmp / "missing.step"
+    FILES["corrupt"] = tmp / "corrupt.step"
+    FILES["corrupt"].write_text(CORRUPT_STEP_TEXT)
+    FILES["empty"] = tmp / "empty.step"
+    FILES["empty"].write_text("")
+    yield
+    FILES.clear()
 
 ROWS = [
     # ---- 2D boundary loops ----------------------------------------------------------------------------
     Row("self_intersecting_loop", "a loop crosses itself (a bow tie)", tri([[(0, 0), (2, 2), (2, 0), (0, 2)]]),
-        delvor.SelfIntersection, [r"loop 0 segment 0 \(", r"loop 0 segment 2 \(", rf"cross at \(1\.0, 1\.0\)"]),
+        delvor.SelfIntersection, [r"loop 0 segment 0 \(", r"loop 0 segment 2 \(", r"cross at \(1\.0, 1\.0\)"]),
     Row("touching_loops", "a hole touches the outer loop (a node on its side)", tri([SQ, [(0, 2), (1, 1), (1, 3)]]),
         delvor.SelfIntersection, [r"loop 0 segment 3 \(", r"loop 1 segment 0 \(", "touch",
-                                  rf"loop 1 node 0 \(global node 4\) at \(0\.0, 2\.0\)"]),
+                                  r"loop 1 node 0 \(global node 4\) at \(0\.0, 2\.0\)"]),
     Row("hole_outside", "a hole outside the outer loop", tri([SQ, [(5, 5), (6, 5), (6, 6)]]),
         delvor.InvalidGeometry, [r"hole loop 1 lies outside the outer loop 0", rf"global node 4\) at {XY}"]),
     Row("holes_overlapping", "two holes overlap (their sides cross)",
@@ -130,7 +135,7 @@ ROWS = [
         delvor.SelfIntersection, [r"loop 1 segment 1 \(", r"loop 2 segment 0 \(", r"cross at \(2\.0, 1\.5\)"]),
     Row("hole_inside_hole", "a hole inside another hole",
         tri([SQ, [(1, 1), (3, 1), (3, 3), (1, 3)], [(1.5, 1.5), (2, 1.5), (2, 2)]]),
-        delvor.InvalidGeometry, [r"hole loop 2 lies inside hole loop 1", rf"at \(1\.5, 1\.5\)"]),
+        delvor.InvalidGeometry, [r"hole loop 2 lies inside hole loop 1", r"at \(1\.5, 1\.5\)"]),
     Row("outer_inside_hole", "the outer loop given after (inside) a hole", tri([[(1, 1), (2, 1), (2, 2)], SQ]),
         delvor.InvalidGeometry, [r"outer loop 0 lies inside hole loop 1", "first loop must be the outer"]),
     Row("duplicate_nodes", "two nodes coincide", tri([SQ, [(1, 1), (4, 4), (1, 3)]]),
@@ -203,12 +208,12 @@ ROWS = [
     Row("cad_size_far_below_model", "a CAD size 1e-7 of the model size", lambda: delvor.mesh(_ocp_box(), 1e-6),
         delvor.TooManyPoints, [r"size 1e-06", r"planar faces", r"face \d+ alone", "max_points", "!object at 0x"],
         needs="OCP"),
-    Row("step_missing", "a missing STEP file", lambda: delvor.mesh(MISSING_STEP, 1.0), delvor.CADFileError,
-        ["not found", re.escape(str(MISSING_STEP))], needs="OCP"),
-    Row("step_corrupt", "a corrupt STEP file", lambda: delvor.mesh(CORRUPT_STEP, 1.0), delvor.CADFileError,
-        ["cannot read STEP file", re.escape(str(CORRUPT_STEP))], needs="OCP"),
-    Row("step_empty", "an empty STEP file", lambda: delvor.mesh(EMPTY_STEP, 1.0), delvor.CADFileError,
-        [re.escape(str(EMPTY_STEP))], needs="OCP"),
+    Row("step_missing", "a missing STEP file", lambda: delvor.mesh(FILES["missing"], 1.0), delvor.CADFileError,
+        ["not found", r"missing\.step"], needs="OCP"),
+    Row("step_corrupt", "a corrupt STEP file", lambda: delvor.mesh(FILES["corrupt"], 1.0), delvor.CADFileError,
+        ["cannot read STEP file", r"corrupt\.step"], needs="OCP"),
+    Row("step_empty", "an empty STEP file", lambda: delvor.mesh(FILES["empty"], 1.0), delvor.CADFileError,
+        [r"empty\.step"], needs="OCP"),
 ]
 
 
@@ -277,7 +282,7 @@ def cli_runs(tmp_path_factory):
     from OCP.BRepTools import BRepTools
 
     tmp = tmp_path_factory.mktemp("cli")
-    (tmp / "corrupt.step").write_text(CORRUPT_STEP.read_text())
+    (tmp / "corrupt.step").write_text(CORRUPT_STEP_TEXT)
     (tmp / "empty.step").write_text("")
     for name, shape in (("sphere", _ocp_sphere()), ("bowtie", _ocp_bow_tie()), ("box", _ocp_box())):
         BRepTools.Write_s(shape, str(tmp / f"{name}.brep"))

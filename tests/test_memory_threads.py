@@ -113,8 +113,8 @@ def test_a_thousand_errors_leave_memory_flat():
 
 
 def test_concurrent_calls_match_serial_ones():
-    cases = [(plate(0.05, shift=0.01 * i), 0.05 + 0.005 * i, dict(seed=i)) for i in range(6)]
-    cases += [(plate(0.04), None, {}), (plate(0.05), lambda x, y: 0.03 + 0.05 * x, dict(placement="eq4"))]
+    cases = [(plate(0.05, shift=0.01 * i), 0.05 + 0.005 * i, {"seed": i}) for i in range(6)]
+    cases += [(plate(0.04), None, {}), (plate(0.05), lambda x, y: 0.03 + 0.05 * x, {"placement": "eq4"})]
     serial = [digest(delvor.triangulate(loops, size, **opt)) for loops, size, opt in cases]
     jobs = cases * 3
     with ThreadPoolExecutor(max_workers=4) as pool:

@@ -479,7 +479,7 @@ class Worker:
         self.starts = 0
 
     def _start(self) -> None:
-        self._stderr = tempfile.TemporaryFile(mode="w+")
+        self._stderr = tempfile.TemporaryFile(mode="w+")  # noqa: SIM115 - open as long as the worker runs
         env = dict(os.environ, PYTHONFAULTHANDLER="1")
         self.proc = subprocess.Popen(
             [sys.executable, str(HERE), "--serve", str(self.memory_bytes)],
@@ -543,7 +543,7 @@ def save_fixture(case: dict, reply: dict, name: str, folder: Path = FIXTURES) ->
     """Write a failing case as ``folder/name.json`` (with what happened) for :func:`test_fixture_replays`."""
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"{name}.json"
-    data = dict(case, found=dict((k, reply[k]) for k in ("status", "error", "message", "returncode") if k in reply))
+    data = dict(case, found={k: reply[k] for k in ("status", "error", "message", "returncode") if k in reply})
     path.write_text(json.dumps(data, indent=None) + "\n")
     return path
 
@@ -566,9 +566,9 @@ if __name__ == "__main__" and len(sys.argv) >= 2 and sys.argv[1] == "--serve":
 # the tests
 # ----------------------------------------------------------------------------------------------------------
 
-import pytest  # noqa: E402 - the worker above needs neither pytest nor hypothesis
-from hypothesis import HealthCheck, given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 CASE_TIMEOUT = 60.0  # seconds per case (typical cases take well under one)
 
@@ -631,7 +631,7 @@ def random_cases(draw):
     return case_json(loops, size, options, seed=seed)
 
 
-@settings(max_examples=100, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(random_cases())
 def test_random_polygons_with_holes_mesh_at_any_scale_and_position(worker, case):
     _ok(worker, case)

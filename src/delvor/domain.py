@@ -40,7 +40,7 @@ import numpy as np
 from .errors import DuplicateNodes, InvalidGeometry, InvalidInput, SelfIntersection
 from .kernel import intersect as _k
 
-__all__ = ["Domain", "prepare_domain", "loop_area", "MAX_COORDINATE", "MIN_EXTENT"]
+__all__ = ["MAX_COORDINATE", "MIN_EXTENT", "Domain", "loop_area", "prepare_domain"]
 
 #: Largest accepted coordinate magnitude: products of coordinate differences must stay finite for the
 #: exact predicates.
