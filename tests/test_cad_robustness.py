@@ -130,10 +130,17 @@ def check_valid(sm, shape, *, watertight=False):
     assert planar <= meshed | skipped, f"planar faces neither meshed nor skipped: {planar - meshed - skipped}"
     for f, m in sm.face_meshes.items():
         check_mesh(m.points, m.triangles, m.neighbors, m.boundary)
-        origin, xd, yd, _ = (np.asarray(v, float) for v in sm.face_frames[f])
+        # the face mesh in its frame is the surface mesh's part of that face (a vertex merged with the far end
+        # of a collapsed edge moves by up to the collapse distance, min_size / 1000)
+        origin, xd, yd, normal = (np.asarray(v, float) for v in sm.face_frames[f])
         placed = origin + np.asarray(m.points)[:, :1] * xd + np.asarray(m.points)[:, 1:] * yd
         scale = float(np.ptp(sm.points, axis=0).max()) or 1.0
-        assert np.allclose(placed, sm.points[sm.face_nodes[f]], rtol=0.0, atol=1e-9 * scale)
+        tol = 1e-9 * scale + (sm.info["min_size"] / 1000 if sm.info["collapsed_edges"] else 0.0)
+        assert np.allclose(placed, sm.points[sm.face_nodes[f]], rtol=0.0, atol=tol)
+        # and no triangle folds over: every one faces along the face's outward normal
+        tri = sm.points[sm.triangles[sm.face_ids == f]]
+        facing = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]) @ normal
+        assert (facing > 0).all(), f"face {f}: {int((facing <= 0).sum())} triangles fold over"
         straight = all(occ.Curve(e).kind == "line" for e in occ.ShapeMaps(maps.faces[f]).edges)
         if straight and f not in skipped and not sm.info["collapsed_edges"]:
             assert sm.area(f) == pytest.approx(area_of(maps.faces[f]), rel=1e-9)
