@@ -119,6 +119,24 @@ def many_holes_domain(rng: np.random.Generator):
     return [outer] + holes
 
 
+def gaps_domain(rng: np.random.Generator):
+    """Rectangular holes in rows and columns separated from each other and from the outer square by tiny
+    gaps (1e-12 .. 1e-4 of the square), their sides cut at a random spacing."""
+    k = int(rng.integers(1, 6))
+    gap = 10.0 ** rng.uniform(-12, -4)
+    h = 1.0 / rng.uniform(10, 40)
+    outer = R.polyline([(0, 0), (1, 0), (1, 1), (0, 1)], h)
+    cell = (1.0 - (k + 1) * gap) / k
+    holes = []
+    for i in range(k):
+        for j in range(k):
+            if rng.random() < 0.7:
+                x0, y0 = gap + i * (cell + gap), gap + j * (cell + gap)
+                holes.append(R.polyline([(x0, y0), (x0, y0 + cell), (x0 + cell, y0 + cell), (x0 + cell, y0)],
+                                        h * rng.choice([0.5, 1.0, 3.0])))
+    return [outer] + holes, h
+
+
 EXTREME_OPTIONS = {
     "min_angle": [0.0, 20.0, 34.0], "size_ratio": [0.5, 1.0, 3.0, 100.0], "rho_min": [3, 5, 12],
     "spacing_factor": [0.3, 0.7071, 1.0], "shape_spacing_factor": [0.25, 0.5, 1.0],
@@ -137,6 +155,8 @@ def adversarial_case(rng: np.random.Generator, mode: str) -> dict:
     elif mode == "holes":
         loops = many_holes_domain(g)
         h = float(g.uniform(0.01, 0.05))
+    elif mode == "gaps":
+        loops, h = gaps_domain(g)
     else:
         loops, h = R.random_domain(g)
     size = h
@@ -150,8 +170,10 @@ def adversarial_case(rng: np.random.Generator, mode: str) -> dict:
         options = {k: v[int(g.integers(0, len(v)))] for k, v in EXTREME_OPTIONS.items() if g.random() < 0.6}
     scale = 10.0 ** g.uniform(-3, 3) if g.random() < 0.5 else 1.0
     far = [0.0, 1e5][int(g.integers(0, 2))]
+    if mode == "gaps":  # only exact transforms: rounding would close the gaps
+        scale, far = 2.0 ** int(g.integers(-10, 11)), 0.0
     offset = far * scale * np.array([0.6, 0.8])
-    loops = R.transform(loops, scale, g.uniform(0, 6.3) if g.random() < 0.5 else 0.0, offset)
+    loops = R.transform(loops, scale, g.uniform(0, 6.3) if g.random() < 0.5 and mode != "gaps" else 0.0, offset)
     if isinstance(size, float):
         size *= scale
     elif isinstance(size, dict):
@@ -180,7 +202,7 @@ def main(argv=None) -> int:
     p.add_argument("--memory", type=float, default=4.0, help="memory cap of the worker in GiB")
     p.add_argument("--catalogue-only", action="store_true", help="only the near-degenerate catalogue")
     p.add_argument("--no-catalogue", action="store_true", help="only random cases")
-    p.add_argument("--mode", default="random", choices=["random", "lattice", "holes", "graded", "options", "mixed"],
+    p.add_argument("--mode", default="random", choices=["random", "lattice", "holes", "gaps", "graded", "options", "mixed"],
                    help="kind of generated case (mixed: all kinds in turn)")
     p.add_argument("--save", type=Path, help="folder for failing inputs (robust_2d_fuzz_*.json)")
     p.add_argument("--quiet", action="store_true")
@@ -191,7 +213,7 @@ def main(argv=None) -> int:
         cases += catalogue_cases()
     if not args.catalogue_only:
         rng = np.random.default_rng(args.seed)
-        modes = ["random", "lattice", "holes", "graded", "options"] if args.mode == "mixed" else [args.mode]
+        modes = ["random", "lattice", "holes", "gaps", "graded", "options"] if args.mode == "mixed" else [args.mode]
         for i in range(args.cases):
             mode = modes[i % len(modes)]
             case = random_case(rng) if mode == "random" else adversarial_case(rng, mode)

@@ -8,8 +8,10 @@ longer than thick, boundary spacing jumping 1:100 between neighbouring segments,
 Every case runs in a worker process with a time limit and a memory cap: a crash, a hang or a runaway
 allocation is a test failure naming the input, never a dead test run. The worker checks each mesh:
 
-* ``check_mesh`` with the input segments, the domain's area and its number of holes (orientation, NEXT,
-  every input segment a side and no other side without neighbour, Euler characteristic, area);
+* ``check_mesh`` with the input segments and the domain's number of holes (orientation, NEXT, every input
+  segment a side and no other side without neighbour, Euler characteristic), and the triangles' area
+  against the domain's exact (rational) area within 1e-9 plus a bound on the rounding of the sum (a
+  domain whose holes fill all but 1e-14 of it has no meaningful relative tolerance);
 * the input nodes come first, in input order, bit for bit unmoved;
 * a second run gives the same arrays, bit for bit.
 
@@ -30,6 +32,7 @@ import sys
 import tempfile
 import time
 import traceback
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -232,6 +235,17 @@ def _comb(teeth=40, length=1.0, gap=0.004, h=0.02):
     return [polyline(pts, h)]
 
 
+def _hole_grid(k=3, gap=1e-10, h=0.05):
+    """k x k square holes filling a unit square but for gaps of ``gap`` between them and to the outer loop."""
+    cell = (1.0 - (k + 1) * gap) / k
+    holes = []
+    for i in range(k):
+        for j in range(k):
+            x0, y0 = gap + i * (cell + gap), gap + j * (cell + gap)
+            holes.append(polyline([(x0, y0), (x0, y0 + cell), (x0 + cell, y0 + cell), (x0 + cell, y0)], h))
+    return [polyline([(0, 0), (1, 0), (1, 1), (0, 1)], h)] + holes
+
+
 def catalogue():
     """The near-degenerate cases: ``name -> (loops, sizes, transformable)`` at unit scale.
 
@@ -274,6 +288,8 @@ def catalogue():
         "hole_vertex_1e-13_from_outer_side": (
             [polyline([(0, 0), (1, 0), (1, 1), (0, 1)], 0.1), np.array([(1e-13, 0.5), (0.5, 0.3), (0.5, 0.7)])],
             [0.1], False),
+        "hole_grid_gaps_1e-10": (_hole_grid(), [0.05], False),
+        "hole_grid_gaps_1e-10_mixed_spacing": (_hole_grid(h=0.1)[:1] + _hole_grid(h=0.03)[1:], [0.05], False),
         # very thin domains (aspect 1000)
         "thin_fine": ([polyline([(0, 0), (1, 0), (1, 1e-3), (0, 1e-3)], 1e-3)], [1e-3, None], True),
         "thin_coarse": ([np.array([(0, 0), (1, 0), (1, 1e-3), (0, 1e-3)])], [1e-3, None, 0.1], True),
@@ -367,11 +383,40 @@ def mesh_problem(m, loops) -> str | None:
     if not np.array_equal(m.boundary, dom.segments):
         return "mesh.boundary differs from the input segments"
     try:
-        check_mesh(m.points, m.triangles, m.neighbors, m.boundary, area=dom.area, n_holes=dom.n_loops - 1,
-                   rtol=1e-9)
+        check_mesh(m.points, m.triangles, m.neighbors, m.boundary, n_holes=dom.n_loops - 1)
     except KernelFailure as exc:
         return f"check_mesh: {exc}"
+    total, err = _triangle_area(m)
+    exact = float(exact_area(dom))
+    if not abs(total - exact) <= 1e-9 * abs(exact) + err:
+        return (f"total triangle area {total!r} differs from the domain's exact area {exact!r} by "
+                f"{abs(total - exact):.3g}, more than 1e-9 of it plus the rounding bound {err:.3g}")
     return None
+
+
+def exact_area(dom) -> Fraction:
+    """The domain's area in exact rational arithmetic (outer loop minus holes)."""
+    total = Fraction(0)
+    for k in range(dom.n_loops):
+        p = dom.loop_points(k)
+        x = [Fraction(float(v)) for v in p[:, 0]]
+        y = [Fraction(float(v)) for v in p[:, 1]]
+        n = len(x)
+        twice = sum(x[i] * y[(i + 1) % n] - x[(i + 1) % n] * y[i] for i in range(n))
+        total += abs(twice) / 2 if k == 0 else -abs(twice) / 2
+    return total
+
+
+def _triangle_area(m) -> tuple[float, float]:
+    """The sum of the triangle areas and a bound on its rounding error (each cross product of two rounded
+    differences is off by at most a few units in the last place of its two terms)."""
+    P, t = np.asarray(m.points), np.asarray(m.triangles)
+    u = P[t[:, 1]] - P[t[:, 0]]
+    v = P[t[:, 2]] - P[t[:, 0]]
+    a, b = u[:, 0] * v[:, 1], u[:, 1] * v[:, 0]
+    total = 0.5 * math.fsum(a - b)
+    err = 0.5 * 8 * np.finfo(float).eps * math.fsum(np.abs(a) + np.abs(b)) + 1e-300
+    return total, err
 
 
 def near_segment_nodes(m, rel: float = 1e-9) -> list[tuple[int, int, float]]:
@@ -700,11 +745,12 @@ def test_fixture_replays(worker, path):
     case = json.loads(path.read_text())
     reply = worker.run(case, case.get("timeout", CASE_TIMEOUT))
     expect = case.get("expect", "mesh")
-    if expect == "mesh":
-        assert reply["status"] == "ok", failure_text(case, reply)
-    else:
-        assert reply["status"] == "error" and reply["error"] == expect, failure_text(case, reply)
+    expect = [expect] if isinstance(expect, str) else list(expect)  # one outcome, or any of several
+    got = "mesh" if reply["status"] == "ok" else reply.get("error") if reply["status"] == "error" else None
+    assert got in expect, failure_text(case, reply)
     checks = case.get("checks", {})
+    if "max_seconds" in checks:
+        assert reply["time"] <= checks["max_seconds"], f"{got} after {reply['time']:.2f} s"
     if "no_node_on_segment" in checks:
         assert "on_segment" not in reply, (
             f"{reply['on_segment']} interior node(s) within 1e-9 of a boundary segment, e.g. (segment, node, "
