@@ -80,19 +80,29 @@ def prospective_node(ax, ay, bx, by, cx, cy):
 
 @jit
 def frontal_node(ax, ay, bx, by, cx, cy, h):
+    """Frontal node on the shortest side (see ``frontal_node_on``)."""
+    l0 = (bx - ax) ** 2 + (by - ay) ** 2
+    l1 = (cx - bx) ** 2 + (cy - by) ** 2
+    l2 = (ax - cx) ** 2 + (ay - cy) ** 2
+    if l0 <= l1 and l0 <= l2:
+        return frontal_node_on(ax, ay, bx, by, cx, cy, h, 0)
+    if l1 <= l2:
+        return frontal_node_on(ax, ay, bx, by, cx, cy, h, 1)
+    return frontal_node_on(ax, ay, bx, by, cx, cy, h, 2)
+
+
+@jit
+def frontal_node_on(ax, ay, bx, by, cx, cy, h, side):
     """Frontal prospective node: on the perpendicular bisector of the shortest side, where the new
     triangle on that side gets circumradius rho = max(h / sqrt(3), l / 2) (side h equilateral), but no
     farther than the circumcentre (Rebay 1993; Ungor's off-centres).
 
     Returns (x, y).
     """
-    l0 = (bx - ax) ** 2 + (by - ay) ** 2
-    l1 = (cx - bx) ** 2 + (cy - by) ** 2
-    l2 = (ax - cx) ** 2 + (ay - cy) ** 2
-    # base p -> q = the shortest side, counter-clockwise, so the triangle lies on its left
-    if l0 <= l1 and l0 <= l2:
+    # base p -> q = the given side, counter-clockwise, so the triangle lies on its left
+    if side == 0:
         px, py, qx, qy = ax, ay, bx, by
-    elif l1 <= l2:
+    elif side == 1:
         px, py, qx, qy = bx, by, cx, cy
     else:
         px, py, qx, qy = cx, cy, ax, ay
@@ -177,6 +187,28 @@ def seed_queue(T, Q, INQ, qs, high):
             _push(Q, INQ, qs, t)
 
 
+@jit
+def incentre(ax, ay, bx, by, cx, cy):
+    """The centre of the inscribed circle: the corners weighted by the lengths of the opposite sides."""
+    la = math.sqrt((cx - bx) ** 2 + (cy - by) ** 2)
+    lb = math.sqrt((ax - cx) ** 2 + (ay - cy) ** 2)
+    lc = math.sqrt((bx - ax) ** 2 + (by - ay) ** 2)
+    per = la + lb + lc
+    return (la * ax + lb * bx + lc * cx) / per, (la * ay + lb * by + lc * cy) / per
+
+
+@jit
+def _segment_distance2(P, a, b, x, y):
+    """Squared distance from (x, y) to the segment a - b."""
+    ax, ay = P[a, 0], P[a, 1]
+    dx, dy = P[b, 0] - ax, P[b, 1] - ay
+    L2 = dx * dx + dy * dy
+    s = ((x - ax) * dx + (y - ay) * dy) / L2 if L2 > 0.0 else 0.0
+    s = min(max(s, 0.0), 1.0)
+    px, py = ax + s * dx - x, ay + s * dy - y
+    return px * px + py * py
+
+
 # outcomes of one trial (try_node)
 TRY_INSERTED = 0
 TRY_LOCATION = 1
@@ -232,6 +264,12 @@ def try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, I
             dj2 = d2
     if dj2 < lim2:  # eq. (8): d_j >= D_j / sqrt(2), over every side node j would get
         return OK, TRY_SPACING
+    # and never next to a boundary segment: half that distance from every segment on the chain, so that
+    # no interior node ends up (within rounding) on the boundary
+    for k in range(m):
+        if CC[k] != 0:
+            if _segment_distance2(P, CA[k], CB[k], xj, yj) < 0.25 * lim2:
+                return OK, TRY_SPACING
     # shape test: rho = n + 2 triangles would meet at node j (section 5.3)
     if m < rho_min:
         return OK, TRY_SHAPE
@@ -308,21 +346,49 @@ def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ
         n_trials = 1
         factor = spacing_factor
         rho = rho_min
+        # second trial: the circumcentre after eq. (4) (shape repair), or eq. (4) after a frontal node that
+        # fell outside the domain (eq. 4 stays near the incentre, inside the element)
+        second_is_eq4 = False
+        ex, ey = xj, yj
         if repair and bad_shape:
             n_trials = 2
             factor = shape_spacing
             rho = 3
         else:
             if placement != 0:
-                xj, yj = frontal_node(ax, ay, bx, by, cx, cy, dc)
+                base = -1
+                if rc > 1.5 * dc / SQRT3:
+                    # far too large and on the boundary: advance from the boundary segment itself
+                    for i in range(3):
+                        if C[t, i] != 0:
+                            base = i
+                if base >= 0:
+                    xj, yj = frontal_node_on(ax, ay, bx, by, cx, cy, dc, base)
+                else:
+                    xj, yj = frontal_node(ax, ay, bx, by, cx, cy, dc)
+                n_trials = 2
+                second_is_eq4 = True
             if rc > 1.5 * dc / SQRT3:
                 # the shape test's lower limit is for the later stage (section 5.3); an element still far
                 # too large is split whatever its rho, or a coarse boundary could never be refined
                 rho = 3
+        if second_is_eq4:
+            n_trials = 3
         outcome = TRY_LOCATION
         for trial in range(n_trials):
             if trial == 1:
-                xj, yj, rc, ri = prospective_centres(ax, ay, bx, by, cx, cy)
+                if second_is_eq4:
+                    if outcome != TRY_LOCATION:
+                        break
+                    xj, yj = ex, ey
+                else:
+                    xj, yj, rc, ri = prospective_centres(ax, ay, bx, by, cx, cy)
+            elif trial == 2:
+                # eq. (4) leaves a strongly obtuse element too (its circumcentre is far outside): the
+                # incentre never does
+                if outcome != TRY_LOCATION:
+                    break
+                xj, yj = incentre(ax, ay, bx, by, cx, cy)
             status, outcome = try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ,
                                        qs, G, GP, t, xj, yj, rho, factor, walk_limit)
             if status != OK:
