@@ -11,8 +11,12 @@ run). Run it by hand from the repository root::
 
 A case is a *failure* when triangulate raises on it (every generated domain is valid), crashes or hangs
 the worker, or returns a mesh that fails the checks of ``tests/test_robustness.py:mesh_problem``
-(check_mesh with the input segments, area and hole count; input nodes first and unmoved) or differs on a
-second run.
+(check_mesh with the input segments and hole count; the domain's exact area; input nodes first and
+unmoved) or differs on a second run. Modes: ``random`` (star-shaped domains with holes at any scale and
+position), ``lattice`` (orthogonal polygons on an integer lattice), ``holes`` (20 to 300 small holes),
+``gaps`` (square holes 1e-12 to 1e-4 apart), ``graded`` (sizes varying 1:90), ``options`` (extreme options),
+``mixed`` (all in turn). The summary also counts meshes with an interior node within 1e-9 of a boundary
+segment.
 """
 
 from __future__ import annotations
