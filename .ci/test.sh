@@ -19,7 +19,7 @@ quiet() { "$@" 2>&1 | grep -v "^WARNING: Location '.*' is ignored"; return "${PI
 echo "== build123d environment: the whole suite"
 "$PY" -m venv .venv-build123d
 .venv-build123d/bin/python -m pip install -q --upgrade pip 2>/dev/null
-quiet .venv-build123d/bin/python -m pip install -q -e '.[test,io,viz,cli,build123d,examples]' bd_warehouse || status=1
+quiet .venv-build123d/bin/python -m pip install -q -e '.[test,io,viz,cli,build123d,examples,parallel]' bd_warehouse || status=1
 .venv-build123d/bin/python -m pytest -q -p no:cacheprovider tests || status=1
 
 if [ -f .ci/cad_env.sh ]; then

@@ -40,6 +40,7 @@ __all__ = [
     "triangulate",
     "refine",
     "mesh",
+    "mesh_many",
     "read",
     "plugin_manifest",
     "Mesh2D",
@@ -70,6 +71,15 @@ def mesh(shape, size, **options) -> SurfaceMesh:
     from .cad import mesh as _mesh
 
     return _mesh(shape, size, **options)
+
+
+def mesh_many(build, parameters, size, executor=None, **mesh_options):
+    """Mesh many variants of a parametric CAD model (build, mesh and write or return each on a worker), in
+    parameter order, one failing variant reported without stopping the others (see
+    :func:`delvor.cad.parallel.mesh_many`)."""
+    from .cad.parallel import mesh_many as _mesh_many
+
+    return _mesh_many(build, parameters, size, executor, **mesh_options)
 
 
 def read(path):

@@ -195,57 +195,37 @@ def _native_output():
 # progress over faces
 
 
-def _planar_face_count(shape, faces) -> int | None:
-    if isinstance(faces, list):
-        return len(faces)
-    try:
-        from .cad import occ, to_shape
-
-        topo, _ = to_shape(shape)
-        maps = occ.ShapeMaps(topo)
-        return sum(occ.surface_type(f) == "plane" for f in maps.faces)
-    except Exception:  # noqa: BLE001 - the count only sizes the bar
-        return None
-
-
 @contextlib.contextmanager
-def _face_progress(total: int | None, enabled: bool | None):
-    """A tqdm bar ticked once per meshed face (on stderr; off when stderr is not a terminal, by default)."""
+def _face_progress(enabled: bool | None):
+    """A ``progress(done, total)`` callback for :func:`delvor.mesh` drawing a tqdm bar over the faces (on
+    stderr; off when stderr is not a terminal, by default), or None without tqdm or with ``--no-progress``."""
     try:
         from tqdm import tqdm
     except ImportError:
-        yield
+        tqdm = None
+    if tqdm is None or enabled is False:
+        yield None
         return
-    try:
-        from .cad import assemble
-    except ImportError:
-        yield
-        return
-    original = getattr(assemble, "mesh_face", None)
-    if original is None:
-        yield
-        return
-    bar = tqdm(
-        total=total,
-        unit="face",
-        desc="meshing",
-        disable=None if enabled is None else not enabled,
-        file=sys.stderr,
-        leave=False,
-    )
+    bar = None
 
-    def ticking(*args, **kwargs):
-        try:
-            return original(*args, **kwargs)
-        finally:
-            bar.update(1)
+    def progress(done: int, total: int) -> None:
+        nonlocal bar
+        if bar is None:
+            bar = tqdm(
+                total=total,
+                unit="face",
+                desc="meshing",
+                disable=None if enabled is None else not enabled,
+                file=sys.stderr,
+                leave=False,
+            )
+        bar.update(done - bar.n)
 
-    assemble.mesh_face = ticking
     try:
-        yield
+        yield progress
     finally:
-        assemble.mesh_face = original
-        bar.close()
+        if bar is not None:
+            bar.close()
 
 
 # --------------------------------------------------------------------------------------------------------
@@ -376,9 +356,8 @@ def _cmd_mesh(args) -> int:
         options["curvature"] = args.curvature
     options["faces"] = args.faces
     t0 = time.perf_counter()
-    total = _planar_face_count(shape, args.faces) if args.progress is not False else None
-    with _face_progress(total, args.progress):
-        sm = delvor.mesh(shape, args.size, **options)
+    with _face_progress(args.progress) as progress:
+        sm = delvor.mesh(shape, args.size, progress=progress, **options)
     elapsed = time.perf_counter() - t0
     notes = _write_all(sm, paths, args.plot, args.msh_version, args.histogram)
     if not args.quiet:
@@ -413,9 +392,8 @@ def _cmd_demo(args) -> int:
     plot = None if args.no_plot else "demo.png"
     t0 = time.perf_counter()
     part = demo_part()
-    total = _planar_face_count(part, "planar")
-    with _face_progress(total, args.progress):
-        sm = delvor.mesh(part, args.size)
+    with _face_progress(args.progress) as progress:
+        sm = delvor.mesh(part, args.size, progress=progress)
     elapsed = time.perf_counter() - t0
     notes = _write_all(sm, paths, plot, None)
     extra = [("part", "bracket 80 x 50 x 40 mm, 5 holes, 2 slots"), ("size", f"{args.size:g} mm")]

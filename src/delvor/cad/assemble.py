@@ -10,22 +10,31 @@ The pipeline (each step is vectorised over nodes and triangles; the Python loops
 4. every edge of a planar face is sized and sampled once (:mod:`delvor.cad.edges`): target size,
    curvature, local feature size of its faces, grading, matched sizes at vertices;
 5. each face is meshed in its own plane frame by :func:`delvor.triangulate` with the shared boundary nodes
-   and a size field graded from them, and mapped back to 3D;
-6. nodes are numbered vertices first, then edge nodes edge by edge, then face interiors face by face.
+   and a size field graded from them (in this process, or through an executor: :mod:`delvor.cad.parallel`),
+   and mapped back to 3D;
+6. nodes are numbered vertices first, then edge nodes edge by edge, then face interiors face by face, in the
+   order of the faces whatever order they were meshed in.
+
+Before step 3 a size far too small for the model fails at once: the nodes an equilateral mesh of each
+planar face's area would need at its target size, ``2 A / (sqrt(3) h^2)``, are summed and compared with
+``max_points``.
 """
 
 from __future__ import annotations
 
+import inspect
+import math
 import os
 import time
 
 import numpy as np
 
-from ..errors import InvalidFace, InvalidInput, InvalidSize, NonManifold, NoPlanarFaces
+from ..errors import InvalidFace, InvalidInput, InvalidSize, NonManifold, NoPlanarFaces, TooManyPoints
 from ..surface import SkippedFace, SurfaceMesh
 from . import occ
 from .edges import EdgeSampling, SizingOptions, edge_geometry
-from .faces import cross_face_limits, face_loops, feature_limits, loop_nodes, mesh_face, where
+from .faces import cross_face_limits, face_loops, feature_limits, loop_nodes, where
+from .parallel import FaceTask, check_executor, check_progress, run_faces
 
 __all__ = ["mesh", "to_shape", "NonManifold"]
 
@@ -200,6 +209,8 @@ def mesh(
     min_angle=None,
     smooth=None,
     max_points=None,
+    executor=None,
+    progress=None,
     **kernel_options,
 ) -> SurfaceMesh:
     """Mesh the planar faces of a CAD model into one conforming surface mesh.
@@ -234,7 +245,18 @@ def mesh(
     non_manifold : "error" or "allow"
         What to do with an edge shared by more than two faces.
     min_angle, smooth, max_points, **kernel_options
-        Passed to :func:`delvor.triangulate` for every face.
+        Passed to :func:`delvor.triangulate` for every face. ``max_points`` (default the kernel's) also
+        bounds the whole model: when the planar faces' areas at their target sizes would need more nodes
+        than that (``2 A / (sqrt(3) h^2)`` summed over the faces), :class:`delvor.TooManyPoints` is raised
+        before any edge is sampled.
+    executor : concurrent.futures.Executor, optional
+        Mesh the faces in parallel: a ``ProcessPoolExecutor``, ``dask.distributed.Client.get_executor()``,
+        ... The edges are sampled once here; each face goes out as plain arrays (never an OCP shape) and
+        the result is the serial one, bit for bit. A face's error comes back as the same
+        :class:`delvor.MeshError` subclass, naming the face. None (default): one face after the other.
+    progress : callable, optional
+        ``progress(done, total)``, called in the calling thread with ``total`` the number of planar faces:
+        once before the first face is meshed, then as faces finish (or are skipped as degenerate).
 
     Returns
     -------
@@ -267,11 +289,14 @@ def mesh(
         desc = ", ".join(f"{n} {k}" for k, n in sorted(counts.items()))
         raise NoPlanarFaces(f"no planar face to mesh among {len(list(candidates))} selected faces ({desc})")
 
+    check_executor(executor)
+    check_progress(progress)
     face_h, edge_h = _sizes(sizes, maps)
     smallest = min([float(size)] + list(face_h.values()) + list(edge_h.values())) if _finite(size) else size
     opts = SizingOptions.make(size, min_size, grading, curvature, feature)
     if smallest < opts.min_size:
         opts = SizingOptions.make(size, smallest, grading, curvature, feature)
+    _check_node_estimate(maps, planar, face_h, opts.size, max_points)
 
     face_edges = {f: maps.face_edges(f) for f in planar}
     used_edges = sorted({e for f in planar for e in face_edges[f] if not occ.is_degenerated(maps.edges[e])})
@@ -389,22 +414,22 @@ def mesh(
     for k, v in (("min_angle", min_angle), ("smooth", smooth), ("max_points", max_points)):
         if v is not None:
             kopts[k] = v
-    tris, tri_face = [], []
-    face_meshes, face_nodes, frames = {}, {}, {}
     warnings: list[str] = []
-    kernel_time = 0.0
+    # every planar face in order: a skip, or a task (its face id, its loops of global node ids, its 2D xy)
+    plan: list = []
+    tasks: list[FaceTask] = []
     for f in planar:
         fl = loops[f]
         rings = [loop_nodes(lp, edge_nodes) for lp in fl.loops]
         if not rings:
-            skipped.append(SkippedFace(f, "degenerate (no usable wire)", "plane"))
+            plan.append(SkippedFace(f, "degenerate (no usable wire)", "plane"))
             continue
         xy = [fl.frame.to_2d(points_so_far[r]) for r in rings]
         areas = np.array([_signed_area(p) for p in xy])
         order = np.argsort(-np.abs(areas), kind="stable")
         rings = [rings[i] for i in order]
         if len(rings[0]) < 3:
-            skipped.append(SkippedFace(f, "degenerate (its outer wire collapses at this min_size)", "plane"))
+            plan.append(SkippedFace(f, "degenerate (its outer wire collapses at this min_size)", "plane"))
             continue
         kept = []
         for i, r in enumerate(rings):
@@ -413,38 +438,55 @@ def mesh(
                 continue
             kept.append(r)
         h_face = face_h.get(f, opts.size)
-        tk = time.perf_counter()
-        try:
-            m = mesh_face(f, fl.frame, kept, points_so_far, h_face, opts, kopts)
-        except InvalidFace:
-            # a sliver: all of its boundary within the collapse distance of one line
-            allxy = np.concatenate(xy)
-            centred = allxy - allxy.mean(axis=0)
-            thickness = 2.0 * float(
-                np.abs(centred @ np.linalg.svd(centred, full_matrices=False)[2][-1]).max()
-            )
-            if thickness <= opts.collapse:
-                skipped.append(SkippedFace(f, f"degenerate (sliver face {thickness:.3g} thick)", "plane"))
+        tasks.append(_face_task(f, fl.frame, kept, points_so_far, h_face, opts, kopts, abs(areas).max()))
+        plan.append((f, kept, xy, h_face))
+
+    tris, tri_face = [], []
+    face_meshes, face_nodes, frames = {}, {}, {}
+    n_skipped = sum(isinstance(p, SkippedFace) for p in plan)
+    results = run_faces(tasks, executor, progress, total=len(planar), done=n_skipped)
+    try:
+        for item in plan:
+            if isinstance(item, SkippedFace):
+                skipped.append(item)
                 continue
-            raise
-        kernel_time += time.perf_counter() - tk
-        ids = np.concatenate(kept)
-        nb = len(ids)
-        interior = fl.frame.to_3d(m.points[nb:])
-        new_ids = np.arange(n_next, n_next + len(interior))
-        n_next += len(interior)
-        pts.append(interior)
-        hs.append(
-            np.asarray(m.node_size[nb:], dtype=np.float64)
-            if len(m.node_size) == m.n_points
-            else np.full(len(interior), h_face)
-        )
-        l2g = np.concatenate([ids, new_ids]).astype(np.int64)
-        tris.append(l2g[m.triangles])
-        tri_face.append(np.full(m.n_triangles, f, dtype=np.int64))
-        face_meshes[f] = m
-        face_nodes[f] = l2g
-        frames[f] = fl.frame
+            f, kept, xy, h_face = item
+            m, exc = next(results)
+            if exc is not None:
+                if isinstance(exc, InvalidFace):
+                    # a sliver: all of its boundary within the collapse distance of one line
+                    allxy = np.concatenate(xy)
+                    centred = allxy - allxy.mean(axis=0)
+                    thickness = 2.0 * float(
+                        np.abs(centred @ np.linalg.svd(centred, full_matrices=False)[2][-1]).max()
+                    )
+                    if thickness <= opts.collapse:
+                        skipped.append(
+                            SkippedFace(f, f"degenerate (sliver face {thickness:.3g} thick)", "plane")
+                        )
+                        continue
+                raise exc
+            fl = loops[f]
+            ids = np.concatenate(kept)
+            nb = len(ids)
+            interior = fl.frame.to_3d(m.points[nb:])
+            new_ids = np.arange(n_next, n_next + len(interior))
+            n_next += len(interior)
+            pts.append(interior)
+            hs.append(
+                np.asarray(m.node_size[nb:], dtype=np.float64)
+                if len(m.node_size) == m.n_points
+                else np.full(len(interior), h_face)
+            )
+            l2g = np.concatenate([ids, new_ids]).astype(np.int64)
+            tris.append(l2g[m.triangles])
+            tri_face.append(np.full(m.n_triangles, f, dtype=np.int64))
+            face_meshes[f] = m
+            face_nodes[f] = l2g
+            frames[f] = fl.frame
+    finally:
+        results.close()
+    kernel_time = sum(float(m.info.get("task_time", 0.0)) for m in face_meshes.values())
     timings["faces"] = time.perf_counter() - t0
     timings["kernel"] = kernel_time
     if not face_meshes:
@@ -475,6 +517,7 @@ def mesh(
         edge_nodes=edge_nodes,
         edge_faces={e: list(maps.edge_faces[e]) for e in geoms},
         timings=timings,
+        executor=None if executor is None else type(executor).__name__,
     )
     skipped.sort(key=lambda s: s.face_id)
     return SurfaceMesh(
@@ -492,6 +535,78 @@ def mesh(
         face_frames={f: fr.as_tuple() for f, fr in frames.items()},
         info=info,
     )
+
+
+def _face_task(f, frame, kept, points3, h_face, opts, kopts, area) -> FaceTask:
+    """The plain data of one face's kernel call: its loops in its plane frame and its size field."""
+    ids = np.concatenate(kept)
+    xy = frame.to_2d(points3[ids])
+    # the size at a boundary node: the mean of its two segments (what the kernel has to match there)
+    hb = np.empty(len(ids))
+    loops2d = []
+    k = 0
+    for lp in kept:
+        p = xy[k : k + len(lp)]
+        seg = np.hypot(*(np.roll(p, -1, axis=0) - p).T)
+        hb[k : k + len(lp)] = 0.5 * (seg + np.roll(seg, 1))
+        loops2d.append(p)
+        k += len(lp)
+    return FaceTask(
+        index=int(f),
+        loops=tuple(loops2d),
+        boundary_size=hb,
+        h_face=float(h_face),
+        alpha=float(opts.alpha),
+        h_min=float(opts.min_size),
+        kernel_options=dict(kopts),
+        where=where(points3[ids].mean(axis=0)),
+        cost=float(len(ids) + _equilateral_nodes(area, h_face)),
+    )
+
+
+def _equilateral_nodes(area: float, h: float) -> float:
+    """Nodes of an equilateral mesh of edge ``h`` over ``area``: ``2 A / (sqrt(3) h^2)``."""
+    return 2.0 * float(area) / (math.sqrt(3.0) * float(h) ** 2)
+
+
+def _kernel_max_points() -> int:
+    from ..triangulate import triangulate
+
+    return int(inspect.signature(triangulate).parameters["max_points"].default)
+
+
+def _check_node_estimate(
+    maps: occ.ShapeMaps, planar: list[int], face_h: dict, size: float, max_points
+) -> None:
+    """Raise TooManyPoints when the planar faces at their target sizes clearly need more than
+    ``max_points`` nodes (a lower bound: the size field never exceeds a face's target)."""
+    try:
+        limit = _kernel_max_points() if max_points is None else float(max_points)
+    except (TypeError, ValueError):
+        return  # the kernel reports a bad max_points itself
+    total = 0.0
+    worst, worst_n = -1, 0.0
+    for f in planar:
+        n = _equilateral_nodes(_face_area(maps.faces[f]), face_h.get(f, size))
+        total += n
+        if n > worst_n:
+            worst, worst_n = f, n
+    if total > limit:
+        raise TooManyPoints(
+            f"size {size:g} would need about {total:.3g} nodes on {len(planar)} planar faces "
+            f"(2 A / (sqrt(3) h^2); face {worst} alone about {worst_n:.3g}), more than max_points="
+            f"{int(limit):,}: use a larger size or raise max_points"
+        )
+
+
+def _face_area(face) -> float:
+    """The area of a CAD face (OCCT's surface properties)."""
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    props = GProp_GProps()
+    (getattr(BRepGProp, "SurfaceProperties_s", None) or BRepGProp.SurfaceProperties)(face, props)
+    return abs(float(props.Mass()))
 
 
 def _finite(x) -> bool:

@@ -1,0 +1,486 @@
+"""Meshing across cores and machines: the faces of one model, or many variants of a parametric model.
+
+Two levels, both through any :class:`concurrent.futures.Executor` (a ``ProcessPoolExecutor`` on one
+machine, ``dask.distributed.Client.get_executor()`` on a cluster, or None for a serial run):
+
+- :func:`run_faces` meshes the planar faces of one model for :func:`delvor.mesh`. The shared edges are
+  sampled once in the calling process; each face then goes out as a :class:`FaceTask` of plain data (its
+  loops in its own plane frame, the sizes at its boundary nodes, its size-field parameters, the kernel
+  options), never an OCP shape. A worker builds the face's size field, runs :func:`delvor.triangulate` and
+  returns the arrays of the :class:`delvor.Mesh2D`. The serial run calls the same function in process, so
+  the meshes are the same bit for bit. The results come back in the order of the tasks, whatever order the
+  workers finish in; a :class:`delvor.MeshError` raised in a worker comes back as the same subclass with
+  the same message (which names the face).
+- :func:`mesh_many` meshes many variants of a model: each task builds the CAD object from its parameters,
+  meshes it and writes or returns the result on the worker, so shapes never cross processes.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import math
+import os
+import time
+import traceback
+import warnings
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from .. import errors
+from ..errors import InvalidInput, KernelFailure, MeshError
+
+__all__ = [
+    "FaceTask",
+    "MeshResult",
+    "mesh_face_task",
+    "run_faces",
+    "mesh_many",
+    "check_executor",
+    "check_progress",
+]
+
+# a face task's cost in estimated nodes: its interior plus a fixed part for the size field's background grid
+_TASK_OVERHEAD = 400.0
+# the face tasks of one model go out in about this many batches (the largest faces alone, first)
+_BATCHES = 64
+
+
+# ---------------------------------------------------------------------------------------------------------
+# the faces of one model
+# ---------------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class FaceTask:
+    """Everything a worker needs to mesh one planar face: plain numbers and arrays only.
+
+    ``loops``: the boundary nodes of each loop in the face's plane frame (outer loop first), ``(n, 2)``
+    float64 each; ``boundary_size``: the size at each of those nodes (all loops concatenated); the size field
+    is ``clip(min_i (boundary_size_i + alpha |p - b_i|), h_min, h_face)``. ``where``: the face's position,
+    for messages.
+    """
+
+    index: int
+    loops: tuple
+    boundary_size: np.ndarray
+    h_face: float
+    alpha: float
+    h_min: float
+    kernel_options: dict
+    where: str
+    cost: float = 0.0
+
+
+def mesh_face_task(task: FaceTask) -> dict:
+    """Mesh one face (in this process): the :class:`delvor.Mesh2D` fields as a dict of arrays.
+
+    The first ``sum(len(loop))`` points are the given boundary nodes, in order. Raises the
+    :class:`delvor.MeshError` subclass of the failure, its message naming the face.
+    """
+    from ..errors import (
+        CADError,
+        DuplicateNodes,
+        InvalidFace,
+        InvalidGeometry,
+        SelfIntersection,
+        TooManyPoints,
+    )
+    from ..triangulate import triangulate
+    from ._field import ConeField
+
+    t0 = time.perf_counter()
+    loops = [np.asarray(lp, dtype=np.float64) for lp in task.loops]
+    xy = np.concatenate(loops)
+    size = ConeField(xy, task.boundary_size, task.h_face, task.alpha, task.h_min)
+    label = f"face {task.index} at {task.where}"
+    try:
+        m = triangulate(loops, size, **task.kernel_options)
+    except (SelfIntersection, DuplicateNodes) as exc:
+        raise InvalidFace(f"{label}: its wires intersect themselves or each other ({exc})") from exc
+    except (InvalidGeometry, InvalidInput) as exc:
+        raise InvalidFace(f"{label}: unusable boundary ({exc})") from exc
+    except (TooManyPoints, KernelFailure) as exc:
+        raise type(exc)(f"{label}: {exc}") from exc
+    except MeshError as exc:  # pragma: no cover - any other kernel error, with the face named
+        raise CADError(f"{label}: {exc}") from exc
+    scale = float(np.ptp(xy, axis=0).max()) or 1.0
+    if m.n_boundary_nodes != len(xy) or not np.allclose(m.points[: len(xy)], xy, rtol=0.0, atol=1e-9 * scale):
+        raise KernelFailure(
+            f"{label}: the 2D mesher changed the boundary nodes ({len(xy)} given, {m.n_boundary_nodes} "
+            "returned); the face would not conform to its neighbours"
+        )
+    info = dict(m.info)
+    info["task_time"] = time.perf_counter() - t0
+    return dict(
+        points=np.asarray(m.points),
+        triangles=np.asarray(m.triangles),
+        neighbors=np.asarray(m.neighbors),
+        boundary=np.asarray(m.boundary),
+        boundary_loop=np.asarray(m.boundary_loop),
+        n_boundary_nodes=int(m.n_boundary_nodes),
+        node_size=np.asarray(m.node_size),
+        info=info,
+    )
+
+
+class _RemoteTraceback(Exception):
+    """The traceback of an error raised in a worker (set as the ``__cause__`` of the error re-raised here)."""
+
+    def __init__(self, text: str) -> None:
+        super().__init__(text)
+        self.text = text
+
+    def __str__(self) -> str:
+        return self.text
+
+
+def _mesh_batch(tasks: list[FaceTask]) -> list[tuple]:
+    """Worker side: mesh a batch of faces; a MeshError becomes an ``("error", class name, message,
+    traceback)`` record (delvor's errors are recreated from plain strings on the other side)."""
+    out = []
+    for task in tasks:
+        try:
+            out.append(("ok", mesh_face_task(task)))
+        except MeshError as exc:
+            out.append(("error", type(exc).__name__, str(exc), traceback.format_exc()))
+    return out
+
+
+def _error_from(record: tuple) -> MeshError:
+    _, name, message, text = record
+    cls = getattr(errors, name, None)
+    if not (isinstance(cls, type) and issubclass(cls, MeshError)):
+        cls = MeshError
+    exc = cls(message)
+    exc.__cause__ = _RemoteTraceback(text)
+    return exc
+
+
+def _to_mesh2d(arrays: dict):
+    from ..mesh2d import Mesh2D
+
+    return Mesh2D(**arrays)
+
+
+def check_executor(executor) -> None:
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise InvalidInput(
+            f"executor must be a concurrent.futures.Executor (something with submit), got "
+            f"{type(executor).__name__}"
+        )
+
+
+def check_progress(progress) -> None:
+    if progress is not None and not callable(progress):
+        raise InvalidInput(
+            f"progress must be a callable progress(done, total), got {type(progress).__name__}"
+        )
+
+
+def run_faces(
+    tasks: list[FaceTask],
+    executor=None,
+    progress: Callable[[int, int], Any] | None = None,
+    total: int | None = None,
+    done: int = 0,
+) -> Iterator[tuple]:
+    """Mesh the faces of ``tasks``; yield ``(Mesh2D, None)`` or ``(None, MeshError)`` for each task, in the
+    order of ``tasks``.
+
+    Serial when ``executor`` is None (each face meshed when its result is asked for). With an executor every
+    face is submitted at once, in batches, largest faces first; the results are still yielded in task order.
+    Closing the generator early (the caller raising on a face's error) cancels the batches not yet started.
+    ``progress(done, total)`` is called in this thread: once at the start with ``done`` faces already
+    accounted for, then as faces finish.
+    """
+    total = len(tasks) + done if total is None else total
+    if progress is not None:
+        progress(done, total)
+    if executor is None:
+        for task in tasks:
+            try:
+                out = (_to_mesh2d(mesh_face_task(task)), None)
+            except MeshError as exc:
+                out = (None, exc)
+            done += 1
+            if progress is not None:
+                progress(done, total)
+            yield out
+        return
+
+    batches = _batches(tasks)
+    slot: list[tuple[int, int]] = [(-1, -1)] * len(tasks)  # task -> (batch, position in it)
+    for b, batch in enumerate(batches):
+        for pos, k in enumerate(batch):
+            slot[k] = (b, pos)
+    futures = [executor.submit(_mesh_batch, [tasks[k] for k in batch]) for batch in batches]
+    index_of = {fut: b for b, fut in enumerate(futures)}
+    reported = [False] * len(futures)
+
+    def report(finished) -> None:
+        nonlocal done
+        for fut in finished:
+            b = index_of[fut]
+            if not reported[b]:
+                reported[b] = True
+                done += len(batches[b])
+                if progress is not None:
+                    progress(done, total)
+
+    results: dict[int, list] = {}
+    left = [len(batch) for batch in batches]  # results of each batch not yet yielded
+    try:
+        for k in range(len(tasks)):
+            b, pos = slot[k]
+            fut = futures[b]
+            while not fut.done():
+                pending = [f for i, f in enumerate(futures) if not reported[i]]
+                finished, _ = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
+                report(finished)
+            report([fut])
+            if b not in results:
+                results[b] = fut.result()
+            record = results[b][pos]
+            left[b] -= 1
+            if not left[b]:
+                del results[b]
+            if record[0] == "ok":
+                yield _to_mesh2d(record[1]), None
+            else:
+                yield None, _error_from(record)
+    finally:
+        for fut in futures:
+            fut.cancel()
+
+
+def _batches(tasks: list[FaceTask]) -> list[list[int]]:
+    """Group task indices into batches of similar cost, the costliest first (a large face goes alone)."""
+    order = sorted(range(len(tasks)), key=lambda k: -tasks[k].cost)
+    target = sum(t.cost + _TASK_OVERHEAD for t in tasks) / _BATCHES
+    batches: list[list[int]] = []
+    current: list[int] = []
+    acc = 0.0
+    for k in order:
+        current.append(k)
+        acc += tasks[k].cost + _TASK_OVERHEAD
+        if acc >= target:
+            batches.append(current)
+            current, acc = [], 0.0
+    if current:
+        batches.append(current)
+    return batches
+
+
+# ---------------------------------------------------------------------------------------------------------
+# many variants of a model
+# ---------------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class MeshResult:
+    """The outcome of one variant of :func:`mesh_many`.
+
+    ``mesh`` is the :class:`delvor.SurfaceMesh` (its arrays, Mesh2Ds, frames and info; ``faces`` and
+    ``cad_edges`` are empty, the CAD objects stay on the worker), or None when the mesh was written to
+    ``path`` or the variant failed. On failure ``error`` is ``"ErrorType: message"``, ``error_type`` the
+    exception's class name and ``traceback`` its traceback text; the counts are 0 and the qualities NaN.
+    """
+
+    index: int
+    parameters: Any
+    mesh: Any = None
+    path: str | None = None
+    n_points: int = 0
+    n_triangles: int = 0
+    gamma_mean: float = math.nan
+    min_angle: float = math.nan
+    time: float = 0.0
+    error: str | None = None
+    error_type: str | None = None
+    traceback: str | None = field(default=None, repr=False)
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+    @property
+    def summary(self) -> dict:
+        """``triangles``, ``points``, ``gamma_mean``, ``min_angle``, ``time``, ``path`` and ``error``."""
+        return dict(
+            triangles=self.n_triangles,
+            points=self.n_points,
+            gamma_mean=self.gamma_mean,
+            min_angle=self.min_angle,
+            time=self.time,
+            path=self.path,
+            error=self.error,
+        )
+
+
+def _call_build(build, parameters):
+    if isinstance(parameters, dict):
+        return build(**parameters)
+    if isinstance(parameters, tuple):
+        return build(*parameters)
+    return build(parameters)
+
+
+def _file_name(pattern, index: int, parameters) -> str:
+    values = dict(parameters) if isinstance(parameters, dict) else {}
+    values["i"] = index
+    try:
+        return os.fspath(pattern).format_map(values)
+    except (KeyError, IndexError, ValueError) as exc:
+        raise InvalidInput(
+            f"write={pattern!r}: cannot fill it in for variant {index} ({type(exc).__name__}: {exc}); use "
+            "{i} for the variant's index and {name} for a parameter of a dict parameter set"
+        ) from None
+
+
+def _variant(build, index: int, parameters, size, options: dict, write) -> MeshResult:
+    """Worker side: build, mesh, measure and write or return one variant; any exception is captured."""
+    from .assemble import mesh
+
+    t0 = time.perf_counter()
+    try:
+        shape = _call_build(build, parameters)
+        sm = mesh(shape, size, **options)
+        q = sm.quality()
+        path = None
+        if write is not None:
+            path = os.path.abspath(_file_name(write, index, parameters))
+            sm.write(path)
+            out = None
+        else:
+            out = replace(sm, faces={}, cad_edges={})
+        return MeshResult(
+            index=index,
+            parameters=parameters,
+            mesh=out,
+            path=path,
+            n_points=sm.n_points,
+            n_triangles=sm.n_triangles,
+            gamma_mean=float(q.gamma_mean),
+            min_angle=float(q.min_angle),
+            time=time.perf_counter() - t0,
+        )
+    except Exception as exc:  # noqa: BLE001 - one failing variant is reported, not raised
+        return _failed(index, parameters, exc, time.perf_counter() - t0, traceback.format_exc())
+
+
+def _failed(index: int, parameters, exc: BaseException, elapsed: float, text: str | None) -> MeshResult:
+    return MeshResult(
+        index=index,
+        parameters=parameters,
+        time=elapsed,
+        error=f"{type(exc).__name__}: {exc}",
+        error_type=type(exc).__name__,
+        traceback=text,
+    )
+
+
+def _warn_if_forking(executor) -> None:
+    """Warn about a process pool that forks: a forked worker hangs in its first boolean operation when this
+    process has already run one (OCCT's thread pool does not survive the fork)."""
+    if not isinstance(executor, cf.ProcessPoolExecutor):
+        return
+    ctx = getattr(executor, "_mp_context", None)
+    method = ctx.get_start_method() if ctx is not None else None
+    if method == "fork":
+        warnings.warn(
+            "mesh_many: this ProcessPoolExecutor forks its workers; a build function that runs OCCT boolean "
+            "operations can hang in a forked worker once this process has run one. Create the pool with "
+            "mp_context=multiprocessing.get_context('forkserver') (or 'spawn').",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+
+
+def mesh_many(
+    build: Callable,
+    parameters: Iterable,
+    size,
+    executor=None,
+    *,
+    write=None,
+    progress: Callable[[int, int], Any] | None = None,
+    **mesh_options,
+) -> list[MeshResult]:
+    """Mesh many variants of a parametric CAD model, one task per parameter set.
+
+    Parameters
+    ----------
+    build
+        A function making a CAD object (anything :func:`delvor.mesh` accepts) from one parameter set:
+        ``build(**p)`` for a dict, ``build(*p)`` for a tuple, ``build(p)`` for anything else. With an
+        executor it must be picklable (a module-level function; dask also takes closures).
+    parameters
+        The parameter sets, one per variant.
+    size, **mesh_options
+        Passed to :func:`delvor.mesh` for every variant (each variant is meshed serially on its worker).
+    executor
+        A :class:`concurrent.futures.Executor`, or None to run the variants one after the other here. A
+        ``ProcessPoolExecutor`` should start its workers with ``forkserver`` or ``spawn``
+        (``mp_context=multiprocessing.get_context("forkserver")``): OCCT's boolean operations can hang in a
+        forked worker once the parent process has run one (a RuntimeWarning says so).
+    write
+        A file name pattern, e.g. ``"pattern_{i}.msh"`` (``{i}``: the variant's index; ``{name}``: a
+        parameter of a dict parameter set): each worker writes its mesh there (a relative name is taken
+        from the worker's working folder) and returns only the summary and the absolute path.
+    progress
+        ``progress(done, total)``, called here as variants finish.
+
+    Returns
+    -------
+    list of MeshResult
+        In the order of ``parameters``. A variant that fails (in ``build``, in meshing, in writing, or its
+        task lost by the executor) has its error in ``error`` and does not stop the others.
+    """
+    check_executor(executor)
+    check_progress(progress)
+    _warn_if_forking(executor)
+    if "executor" in mesh_options or "progress" in mesh_options:
+        raise InvalidInput(
+            "mesh_many meshes each variant serially on its worker: no executor / progress in its mesh options"
+        )
+    params = list(parameters)
+    total = len(params)
+    if progress is not None:
+        progress(0, total)
+    if executor is None:
+        out = []
+        for i, p in enumerate(params):
+            out.append(_variant(build, i, p, size, mesh_options, write))
+            if progress is not None:
+                progress(i + 1, total)
+        return out
+
+    submitted: list = []
+    for i, p in enumerate(params):
+        try:
+            submitted.append(executor.submit(_variant, build, i, p, size, mesh_options, write))
+        except Exception as exc:  # noqa: BLE001 - e.g. the build function cannot be sent
+            submitted.append(_failed(i, p, exc, 0.0, traceback.format_exc()))
+    futures = {f: i for i, f in enumerate(submitted) if not isinstance(f, MeshResult)}
+    results: list[MeshResult | None] = [f if isinstance(f, MeshResult) else None for f in submitted]
+    done = total - len(futures)
+    if progress is not None and done:
+        progress(done, total)
+    for fut in cf.as_completed(futures):
+        i = futures[fut]
+        try:
+            r = fut.result()
+        except Exception as exc:  # noqa: BLE001 - a task lost or unpicklable: reported for its variant
+            r = _failed(i, params[i], exc, 0.0, "".join(traceback.format_exception(exc)))
+        else:
+            if r.mesh is not None:  # the arrays read-only again after the trip
+                fm = {f: replace(m) for f, m in r.mesh.face_meshes.items()}
+                r = replace(r, mesh=replace(r.mesh, face_meshes=fm))
+        results[i] = r
+        done += 1
+        if progress is not None:
+            progress(done, total)
+    return results  # type: ignore[return-value]
