@@ -163,7 +163,8 @@ def test_refinement_ends_when_no_element_is_picked():
     # the size criterion alone: every element is small enough, none passes as too large
     params = np.array([1.0, 0.0, 5, 10**6, 10**6, 2**-0.5, 2, 0.5, 0.0])
     status = refine(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, ws.MARK, ws.BLK, ws.CA, ws.CB, ws.CO, ws.CC, ws.FREE,
-                    ws.NEWT, ws.cnt, ws.Q, ws.INQ, ws.qs, G, np.zeros(4), params, ws.RS)
+                    ws.NEWT, ws.cnt, ws.Q, ws.INQ, ws.qs, G, np.zeros(4), ws.BT, ws.BN, ws.BH, ws.BGT, params,
+                    ws.RS)
     assert status == topo.OK
     assert ws.RS[1] == 0 and ws.cnt[0] == n
     assert ws.RS[0] == m.n_triangles  # every element took the location test once

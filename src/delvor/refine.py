@@ -110,6 +110,8 @@ def _workspace(points, triangles, neighbors, node_size) -> Workspace:
     ws.VT[triangles.ravel()] = np.repeat(np.arange(m), 3)
     ws.H[:n] = node_size
     ws.cnt[0], ws.cnt[1], ws.cnt[4] = n, m, m
+    # the mesh being refined is the background of the new spacing (eq. 6)
+    ws.set_background(triangles, neighbors, ws.H[: ws.P.shape[0]].copy())
     return ws
 
 
@@ -149,6 +151,7 @@ def _split_boundary(ws: Workspace, field, n_old: int, limit: int) -> None:
                     break
             if status != st.OK:
                 raise KernelFailure(f"splitting boundary segment {int(a[k])}-{int(b[k])} failed (status {status})")
+            ws.BGT[v] = ws.BGT[int(a[k])]
 
 
 def _refine_2d(mesh: Mesh2D, node_size, field, *, min_angle, split_boundary, smooth, max_points) -> Mesh2D:

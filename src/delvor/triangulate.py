@@ -187,6 +187,11 @@ def triangulate(
     if field.implicit:
         ws.H[:nb] = _min_incident_edge(ws.P, tri, nb)
         estimate = 2.0 * dom.area / (math.sqrt(3.0) * float(ws.H[:nb].min()) ** 2)
+        # the boundary triangulation is the background mesh of eq. (6)
+        tmap = np.full(ws.T.shape[0], -1, dtype=np.int64)
+        tmap[live] = np.arange(len(live))
+        bn = ws.N[live]
+        ws.set_background(tri, np.where(bn >= 0, tmap[np.maximum(bn, 0)], -1), ws.H[: ws.P.shape[0]])
     else:
         ws.H[:nb] = field.at(dom.points)
     # every loop has a bound: refinement may not run past a generous multiple of the expected node count
@@ -282,7 +287,8 @@ def _run_refine(ws: Workspace, field, params: np.ndarray, max_points: int, node_
     """Run the refinement sweep, growing the arrays whenever the kernel asks for room."""
     while True:
         status = _refine(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, ws.MARK, ws.BLK, ws.CA, ws.CB, ws.CO, ws.CC,
-                         ws.FREE, ws.NEWT, ws.cnt, ws.Q, ws.INQ, ws.qs, field.G, field.GP, params, ws.RS)
+                         ws.FREE, ws.NEWT, ws.cnt, ws.Q, ws.INQ, ws.qs, field.G, field.GP, ws.BT, ws.BN, ws.BH,
+                         ws.BGT, params, ws.RS)
         if status == st.FULL_POINTS:
             ws.grow_points()
         elif status == st.FULL_TRIANGLES:

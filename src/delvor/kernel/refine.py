@@ -218,8 +218,8 @@ TRY_STAR = 4
 
 
 @jit
-def try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ, qs, G, GP, t, xj, yj,
-             rho_min, spacing_factor, walk_limit):
+def try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ, qs, G, GP, BT, BN, BH, BGT,
+             t, xj, yj, rho_min, spacing_factor, walk_limit):
     """Test a prospective node (x_j, y_j) picked for element ``t``; insert it if it passes.
 
     Returns (status, outcome): status is OK or a kernel status (FULL_* when arrays must grow first,
@@ -240,7 +240,7 @@ def try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, I
             q = T[tc, nxt(i)]
             if orient2d(P[p, 0], P[p, 1], P[q, 0], P[q, 1], xj, yj) <= 0.0:
                 return OK, TRY_LOCATION
-    dj_target = size_at(G, GP, P, T, H, tc, xj, yj)  # D_j, eq. (6)
+    dj_target, tb = size_at(G, GP, P, BT, BN, BH, BGT, T[tc, 0], xj, yj)  # D_j, eq. (6)
     lim = spacing_factor * dj_target
     lim2 = lim * lim
     # spacing test as printed in section 5.2, step 3: the sides from x_j to the corners P, Q, R of the
@@ -283,6 +283,7 @@ def try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, I
     P[v, 0] = xj
     P[v, 1] = yj
     H[v] = dj_target
+    BGT[v] = tb
     status = fan(P, T, N, C, VT, FREE, cnt, v, BLK, nb, CA, CB, CO, CC, m, NEWT)
     if status != OK:
         return status, TRY_STAR
@@ -293,7 +294,8 @@ def try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, I
 
 
 @jit
-def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ, qs, G, GP, params, RS):
+def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ, qs, G, GP, BT, BN, BH, BGT,
+           params, RS):
     """Refine until the ring of untested elements is empty. Returns a status code.
 
     ``params``: [size_ratio, sin^2(min_angle), rho_min, max_points, walk_limit, spacing_factor,
@@ -336,7 +338,7 @@ def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ
         xj, yj, rc, ri = prospective_node(ax, ay, bx, by, cx, cy)
         gx = (ax + bx + cx) / 3.0
         gy = (ay + by + cy) / 3.0
-        dc = size_at(G, GP, P, T, H, t, gx, gy)
+        dc, _ = size_at(G, GP, P, BT, BN, BH, BGT, a, gx, gy)
         too_big = rc > size_ratio * dc / SQRT3
         bad_shape = min_angle_sin2(ax, ay, bx, by, cx, cy) < sin2_min
         if not (too_big or bad_shape):
@@ -390,7 +392,7 @@ def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ
                     break
                 xj, yj = incentre(ax, ay, bx, by, cx, cy)
             status, outcome = try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ,
-                                       qs, G, GP, t, xj, yj, rho, factor, walk_limit)
+                                       qs, G, GP, BT, BN, BH, BGT, t, xj, yj, rho, factor, walk_limit)
             if status != OK:
                 if status == FULL_POINTS or status == FULL_TRIANGLES:
                     _push(Q, INQ, qs, t)

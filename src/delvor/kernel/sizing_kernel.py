@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 from ._jit import jit
+from .locate import walk
 
 
 @jit
@@ -46,17 +47,25 @@ def area_coordinates(P, a, b, c, x, y):
 
 
 @jit
-def size_at(G, GP, P, T, H, t, x, y):
-    """Target spacing D at (x, y), which lies in triangle ``t``.
+def size_at(G, GP, P, BT, BN, BH, BGT, hint, x, y):
+    """Target spacing D at (x, y) and the background element holding it (-1 for a grid size).
 
-    Implicit mode: D = d_k L_k (eq. 6), d_k the node spacings (eq. 5) and L_k the area coordinates,
-    clamped to the range of the three d_k. Explicit mode: the background grid.
+    Implicit mode (empty grid): D = d_k L_k (eq. 6) over the *background* elements, as the paper says:
+    the boundary triangulation (or, for local remeshing, the mesh being refined) with the node spacings
+    d_k of eq. (5) in ``BH``. The background element is found by a walk through its NEXT array ``BN``
+    from ``BGT[hint]``, the background element of a nearby node. Interpolating over the background,
+    not over the current mesh, keeps the spacing from drifting down generation by generation.
+    Explicit mode: the background grid.
     """
-    if G.shape[0] == 0:
-        a, b, c = T[t, 0], T[t, 1], T[t, 2]
-        la, lb, lc = area_coordinates(P, a, b, c, x, y)
-        d = la * H[a] + lb * H[b] + lc * H[c]  # eq. (6)
-        lo = min(H[a], min(H[b], H[c]))
-        hi = max(H[a], max(H[b], H[c]))
-        return min(max(d, lo), hi)
-    return grid_size(G, GP, x, y)
+    if G.shape[0] != 0:
+        return grid_size(G, GP, x, y), -1
+    t0 = BGT[hint]
+    if t0 < 0:
+        t0 = 0
+    tb, code = walk(P, BT, BN, BN, t0, x, y, BT.shape[0] + 16, False)
+    a, b, c = BT[tb, 0], BT[tb, 1], BT[tb, 2]
+    la, lb, lc = area_coordinates(P, a, b, c, x, y)
+    d = la * BH[a] + lb * BH[b] + lc * BH[c]  # eq. (6)
+    lo = min(BH[a], min(BH[b], BH[c]))
+    hi = max(BH[a], max(BH[b], BH[c]))
+    return min(max(d, lo), hi), tb

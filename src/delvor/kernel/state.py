@@ -27,6 +27,19 @@ class Workspace:
         self.qs = np.zeros(3, dtype=np.int64)
         self.RS = np.zeros(RS_SIZE, dtype=np.int64)
         self.STK = np.zeros(cap_tri + 8, dtype=np.int64)
+        self.BGT = np.full(cap_points, -1, dtype=np.int64)  # background element of each node
+        # the background mesh of the implicit spacing (eq. 6): elements, NEXT, node spacings
+        self.BT = np.zeros((0, 3), dtype=np.int64)
+        self.BN = np.zeros((0, 3), dtype=np.int64)
+        self.BH = np.zeros(0, dtype=np.float64)
+
+    def set_background(self, T: np.ndarray, N: np.ndarray, H: np.ndarray) -> None:
+        """The background mesh for eq. (6): compact elements and NEXT over the current node ids."""
+        self.BT = np.ascontiguousarray(T, dtype=np.int64)
+        self.BN = np.ascontiguousarray(N, dtype=np.int64)
+        self.BH = np.ascontiguousarray(H, dtype=np.float64)
+        self.BGT[:] = -1
+        self.BGT[self.BT.ravel()] = np.repeat(np.arange(len(self.BT)), 3)
 
     @property
     def insert_args(self):
@@ -39,6 +52,7 @@ class Workspace:
         self.P = _grow(self.P, new)
         self.VT = _grow(self.VT, new, -1)
         self.H = _grow(self.H, new)
+        self.BGT = _grow(self.BGT, new, -1)
 
     def grow_triangles(self) -> None:
         cap = self.T.shape[0]
