@@ -186,7 +186,15 @@ def triangulate(
     tri = ws.T[live]
     if field.implicit:
         ws.H[:nb] = _min_incident_edge(ws.P, tri, nb)
-        estimate = 2.0 * dom.area / (math.sqrt(3.0) * float(ws.H[:nb].min()) ** 2)
+        # nodes that the implicit spacing asks for: 2 / (sqrt(3) h^2) integrated over the background
+        estimate = 2.0 / math.sqrt(3.0) * float(_integral_inverse_square(ws.P, tri, ws.H).sum())
+        if refine and (not math.isfinite(estimate) or nb + estimate > max_points):
+            k = int(np.argmin(ws.H[:nb]))
+            raise TooManyPoints(
+                f"the spacing implied by the boundary (eq. 5) would need about {nb + estimate:,.0f} nodes, more "
+                f"than max_points={max_points:,}: node {k} at ({ws.P[k, 0]:.6g}, {ws.P[k, 1]:.6g}) is "
+                f"{ws.H[k]:.3g} from its nearest neighbour; give an explicit size or a larger max_points"
+            )
         # the boundary triangulation is the background mesh of eq. (6)
         tmap = np.full(ws.T.shape[0], -1, dtype=np.int64)
         tmap[live] = np.arange(len(live))
@@ -315,6 +323,29 @@ def _lawson(ws: Workspace, n_stack: int) -> None:
     status, _ = lawson(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.STK, ws.INQ, n_stack, 64 * (int(ws.cnt[4]) + 16))
     if status != st.OK:
         raise _fail(status, "Delaunay flips")
+
+
+def _integral_inverse_square(P: np.ndarray, tri: np.ndarray, H: np.ndarray) -> np.ndarray:
+    """Integral of 1 / h^2 over each triangle for h linear between its corner values (exact).
+
+    With F(h) = -ln h (F'' = 1 / h^2), the integral is 2 A F[h0, h1, h2], the second divided difference,
+    evaluated with its limits where corner values coincide.
+    """
+    a, b, c = P[tri[:, 0]], P[tri[:, 1]], P[tri[:, 2]]
+    area = 0.5 * np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    h = np.sort(H[tri], axis=1)
+    x0, x1, x2 = h[:, 0], h[:, 1], h[:, 2]
+
+    def first(u, v):
+        d = v - u
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = -np.log(v / u) / d
+        return np.where(np.abs(d) <= 1e-7 * u, -1.0 / u + d / (2.0 * u * u), r)
+
+    with np.errstate(divide="ignore", invalid="ignore"):
+        second = (first(x1, x2) - first(x0, x1)) / (x2 - x0)
+    second = np.where(x2 - x0 <= 1e-6 * x0, 1.0 / (2.0 * x1 * x1), second)
+    return 2.0 * area * second
 
 
 def _min_incident_edge(P: np.ndarray, tri: np.ndarray, n: int) -> np.ndarray:
