@@ -61,11 +61,12 @@ def _grid_many(G, GP, xy):
     return (1 - u) * (1 - w) * G[j, i] + u * (1 - w) * G[j, i + 1] + (1 - u) * w * G[j + 1, i] + u * w * G[j + 1, i + 1]
 
 
-def _check_positive(values: np.ndarray, what: str) -> None:
+def _check_positive(values: np.ndarray, what: str, at: np.ndarray | None = None) -> None:
     bad = ~(np.isfinite(values) & (values > 0))
     if bad.any():
         k = int(np.flatnonzero(bad)[0])
-        raise InvalidSize(f"{what} must be a positive finite number, got {values.ravel()[k]!r}")
+        where = f" at ({at[k, 0]:.6g}, {at[k, 1]:.6g})" if at is not None else ""
+        raise InvalidSize(f"{what} must be a positive finite number, got {float(values.ravel()[k])!r}{where}")
 
 
 def make_size_field(size, bbox) -> SizeField:
@@ -88,7 +89,7 @@ def make_size_field(size, bbox) -> SizeField:
             values = np.full(X.size, float(values))
         if values.shape != (X.size,):
             raise InvalidSize(f"the size callable must return one value per point, got shape {values.shape}")
-        _check_positive(values, "the size callable's value")
+        _check_positive(values, "the size callable's value", np.c_[X.ravel(), Y.ravel()])
         GP = np.array([xmin, ymin, (xmax - xmin) / (nx - 1), (ymax - ymin) / (ny - 1)])
         return SizeField(np.ascontiguousarray(values.reshape(ny, nx)), GP, "callable")
     if isinstance(size, (bool, np.bool_)):
