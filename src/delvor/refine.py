@@ -18,7 +18,7 @@ from .kernel.adapt import split_boundary_side
 from .kernel.smooth import cache_shapes, smooth_pass
 from .kernel.state import Workspace
 from .kernel.topology import find_edge
-from .mesh2d import Mesh2D, triangle_quality
+from .mesh2d import Mesh2D
 from .sizing import make_size_field
 from .surface import SurfaceMesh
 
@@ -99,8 +99,8 @@ def _limit_gradient(points, triangles, h, beta):
 
 def _workspace(points, triangles, neighbors, node_size) -> Workspace:
     n, m = len(points), len(triangles)
-    ws = Workspace(0, 2 * n + 64)
-    while ws.T.shape[0] < 2 * m + 64:
+    ws = Workspace(0, n + n // 8 + 1024)  # spare room for the new nodes; it grows when more are needed
+    while ws.T.shape[0] < m + m // 8 + 2048:
         ws.grow_triangles()
     ws.n_fixed = n
     ws.P[:n] = points
@@ -165,16 +165,18 @@ def _refine_2d(mesh: Mesh2D, node_size, field, *, min_angle, split_boundary, smo
     # of new nodes, not with the size of the mesh
     live = ws.live_triangles()
     tri = ws.T[live]
-    q = triangle_quality(ws.P[: ws.cnt[0]], tri)
-    e = q["edges"]
+    a, b, c = ws.P[tri[:, 0]], ws.P[tri[:, 1]], ws.P[tri[:, 2]]
+    ab, bc, ca = b - a, c - b, a - c
+    two_area = np.abs(ab[:, 0] * ca[:, 1] - ab[:, 1] * ca[:, 0])
     with np.errstate(divide="ignore", invalid="ignore"):
-        rc = e[:, 0] * e[:, 1] * e[:, 2] / (4.0 * q["area"])
+        # R = |ab| |bc| |ca| / (4 A), compared squared: R^2 > d^2 / 3
+        r2 = np.einsum("ij,ij->i", ab, ab) * np.einsum("ij,ij->i", bc, bc) * np.einsum("ij,ij->i", ca, ca)
+        r2 = r2 / (4.0 * two_area * two_area)
     if field.implicit:
         d = ws.H[tri].mean(axis=1)
     else:
-        d = field.at(ws.P[tri].mean(axis=1))
-    candidates = live[rc > d / math.sqrt(3.0)]
-    candidates = np.union1d(candidates, live[(tri >= n_old).any(axis=1)])
+        d = field.at((a + b + c) / 3.0)
+    candidates = live[(r2 > d * d / 3.0) | (tri >= n_old).any(axis=1)]
     ws.qs[:] = 0
     ws.INQ[:] = 0
     ws.Q[: len(candidates)] = candidates
