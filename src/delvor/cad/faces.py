@@ -15,15 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import (
-    CADError,
-    DuplicateNodes,
     InvalidFace,
-    InvalidGeometry,
-    InvalidInput,
-    KernelFailure,
-    MeshError,
-    SelfIntersection,
-    TooManyPoints,
 )
 from . import occ
 from .edges import EdgeGeometry, SizingOptions, place_nodes
@@ -35,7 +27,6 @@ __all__ = [
     "cross_face_limits",
     "loop_nodes",
     "cone_size",
-    "mesh_face",
     "where",
 ]
 
@@ -274,53 +265,3 @@ def cone_size(bxy: np.ndarray, bh: np.ndarray, h_face: float, alpha: float, h_mi
     from ._field import ConeField
 
     return ConeField(bxy, bh, h_face, alpha, h_min)
-
-
-def mesh_face(
-    index: int,
-    frame: occ.FaceFrame,
-    loops: list[np.ndarray],
-    points3: np.ndarray,
-    h_face: float,
-    opts: SizingOptions,
-    kernel_options: dict,
-):
-    """Mesh one planar face. ``loops`` are global node ids (outer loop first); returns the Mesh2D whose first
-    ``sum(len(loop))`` points are those nodes in that order."""
-    from ..triangulate import triangulate
-
-    ids = np.concatenate(loops)
-    xy = frame.to_2d(points3[ids])
-    # the size at a boundary node: the mean of its two segments (what the kernel has to match there)
-    hb = np.empty(len(ids))
-    loops2d = []
-    k = 0
-    for lp in loops:
-        p = xy[k : k + len(lp)]
-        seg = np.hypot(*(np.roll(p, -1, axis=0) - p).T)
-        hb[k : k + len(lp)] = 0.5 * (seg + np.roll(seg, 1))
-        loops2d.append(p)
-        k += len(lp)
-    size = cone_size(xy, hb, h_face, opts.alpha, opts.min_size)
-    pos = where(points3[ids].mean(axis=0))
-    try:
-        m = triangulate(loops2d, size, **kernel_options)
-    except (SelfIntersection, DuplicateNodes) as exc:
-        raise InvalidFace(
-            f"face {index} at {pos}: its wires intersect themselves or each other ({exc})"
-        ) from exc
-    except (InvalidGeometry, InvalidInput) as exc:
-        raise InvalidFace(f"face {index} at {pos}: unusable boundary ({exc})") from exc
-    except (TooManyPoints, KernelFailure) as exc:
-        raise type(exc)(f"face {index} at {pos}: {exc}") from exc
-    except MeshError as exc:  # pragma: no cover - any other kernel error, with the face named
-        raise CADError(f"face {index} at {pos}: {exc}") from exc
-    scale = float(np.ptp(xy, axis=0).max()) or 1.0
-    if m.n_boundary_nodes != len(ids) or not np.allclose(
-        m.points[: len(ids)], xy, rtol=0.0, atol=1e-9 * scale
-    ):
-        raise KernelFailure(
-            f"face {index} at {pos}: the 2D mesher changed the boundary nodes "
-            f"({len(ids)} given, {m.n_boundary_nodes} returned); the face would not conform to its neighbours"
-        )
-    return m
