@@ -140,8 +140,42 @@ def _flatten_3d(p: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return flat, np.arange(3 * len(t)).reshape(-1, 3)
 
 
+class MeshConversions:
+    """Conversions and output shared by Mesh2D and SurfaceMesh; delvor.io is imported lazily."""
+
+    def to_meshio(self, **kwargs):
+        from .io import to_meshio
+
+        return to_meshio(self, **kwargs)
+
+    def to_trimesh(self, **kwargs):
+        from .io import to_trimesh
+
+        return to_trimesh(self, **kwargs)
+
+    def to_pyvista(self, **kwargs):
+        from .io import to_pyvista
+
+        return to_pyvista(self, **kwargs)
+
+    def write(self, path, **options) -> None:
+        from .io import write
+
+        write(self, path, **options)
+
+    def plot(self, **kwargs):
+        from .io.plot import plot
+
+        return plot(self, **kwargs)
+
+    def screenshot(self, path, **kwargs) -> None:
+        from .io.plot import screenshot
+
+        screenshot(self, path, **kwargs)
+
+
 @dataclass(frozen=True, eq=False)
-class Mesh2D:
+class Mesh2D(MeshConversions):
     """An immutable 2D triangle mesh.
 
     Attributes
@@ -198,37 +232,6 @@ class Mesh2D:
         from .kernel.checks import check_mesh
 
         check_mesh(self.points, self.triangles, self.neighbors, self.boundary, delaunay=False)
-
-    # Conversions live in delvor.io and are imported lazily.
-    def to_meshio(self, **kwargs):
-        from .io import to_meshio
-
-        return to_meshio(self, **kwargs)
-
-    def to_trimesh(self, **kwargs):
-        from .io import to_trimesh
-
-        return to_trimesh(self, **kwargs)
-
-    def to_pyvista(self, **kwargs):
-        from .io import to_pyvista
-
-        return to_pyvista(self, **kwargs)
-
-    def write(self, path, **options) -> None:
-        from .io import write
-
-        write(self, path, **options)
-
-    def plot(self, **kwargs):
-        from .io.plot import plot
-
-        return plot(self, **kwargs)
-
-    def screenshot(self, path, **kwargs) -> None:
-        from .io.plot import screenshot
-
-        screenshot(self, path, **kwargs)
 
     def __repr__(self) -> str:
         return f"Mesh2D(n_points={self.n_points}, n_triangles={self.n_triangles})"

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .mesh2d import Quality, _readonly, summarize_quality
+from .mesh2d import MeshConversions, Quality, _readonly, summarize_quality
 
 __all__ = ["SurfaceMesh", "SkippedFace"]
 
@@ -21,7 +21,7 @@ class SkippedFace:
 
 
 @dataclass(frozen=True, eq=False)
-class SurfaceMesh:
+class SurfaceMesh(MeshConversions):
     """An immutable conforming triangle mesh of the planar faces of a CAD model.
 
     Attributes
@@ -285,36 +285,6 @@ class SurfaceMesh:
                         f"not conforming: the segment ({ab // n}, {ab % n}) of a CAD edge is not a triangle "
                         f"edge of face {f} ({int(missing.sum())} such segments)"
                     )
-
-    def to_meshio(self, **kwargs):
-        from .io import to_meshio
-
-        return to_meshio(self, **kwargs)
-
-    def to_trimesh(self, **kwargs):
-        from .io import to_trimesh
-
-        return to_trimesh(self, **kwargs)
-
-    def to_pyvista(self, **kwargs):
-        from .io import to_pyvista
-
-        return to_pyvista(self, **kwargs)
-
-    def write(self, path, **options) -> None:
-        from .io import write
-
-        write(self, path, **options)
-
-    def plot(self, **kwargs):
-        from .io.plot import plot
-
-        return plot(self, **kwargs)
-
-    def screenshot(self, path, **kwargs) -> None:
-        from .io.plot import screenshot
-
-        screenshot(self, path, **kwargs)
 
     def __repr__(self) -> str:
         return (
