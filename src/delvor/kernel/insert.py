@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import jit
-from .locate import walk
+from .locate import bounding_box, walk
 from .predicates import incircle, orient2d
 from .topology import CHAIN_FAILED, FULL_TRIANGLES, INVALID_STATE, OK, OUTSIDE, WALK_FAILED, nxt
 
@@ -264,15 +264,7 @@ def boundary_triangulation(P, T, N, C, VT, MARK, BLK, CA, CB, CO, CC, FREE, NEWT
     -----
     Section 4, construction of the boundary triangulation with fictitious nodes.
     """
-    xmin = P[0, 0]
-    xmax = P[0, 0]
-    ymin = P[0, 1]
-    ymax = P[0, 1]
-    for i in range(n_nodes):
-        xmin = min(xmin, P[i, 0])
-        xmax = max(xmax, P[i, 0])
-        ymin = min(ymin, P[i, 1])
-        ymax = max(ymax, P[i, 1])
+    xmin, ymin, xmax, ymax = bounding_box(P, n_nodes)
     span = max(xmax - xmin, ymax - ymin)
     cx = 0.5 * (xmin + xmax)
     cy = 0.5 * (ymin + ymax)

@@ -61,8 +61,8 @@ def _hilbert_d(n, x, y):
 
 
 @jit
-def hilbert_keys(P, n):
-    """Hilbert-curve keys (65536 x 65536 grid over the bounding box) of the first ``n`` points."""
+def bounding_box(P, n):
+    """(xmin, ymin, xmax, ymax) of the first ``n`` points."""
     xmin = P[0, 0]
     xmax = P[0, 0]
     ymin = P[0, 1]
@@ -72,6 +72,13 @@ def hilbert_keys(P, n):
         xmax = max(xmax, P[i, 0])
         ymin = min(ymin, P[i, 1])
         ymax = max(ymax, P[i, 1])
+    return xmin, ymin, xmax, ymax
+
+
+@jit
+def hilbert_keys(P, n):
+    """Hilbert-curve keys (65536 x 65536 grid over the bounding box) of the first ``n`` points."""
+    xmin, ymin, xmax, ymax = bounding_box(P, n)
     span = max(xmax - xmin, ymax - ymin)
     if span <= 0.0:
         span = 1.0
