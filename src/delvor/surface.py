@@ -53,7 +53,7 @@ class SurfaceMesh(MeshConversions):
         its outward normal: ``points[face_nodes[i]] == origin + x * x_dir + y * y_dir`` for the 2D points.
     info : dict
         Options used, timings, collapsed edges, warnings, ``edge_nodes`` (edge id -> node ids along the
-        FORWARD edge).
+        FORWARD edge), ``edge_s`` (edge id -> arc length of each of those nodes from the edge's start).
     """
 
     points: np.ndarray

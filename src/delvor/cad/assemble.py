@@ -388,10 +388,11 @@ def mesh(
     hs = [np.array([sampling.vertex_size.get(v, opts.size) for v in reps])]
     n_next = len(reps)
     edge_nodes: dict[int, np.ndarray] = {}
+    edge_s: dict[int, np.ndarray] = {}
     seg_list, seg_ids = [], []
     for e in sorted(geoms):
         g = geoms[e]
-        _, inner, hk = sampling.sample(e)
+        sk, inner, hk = sampling.sample(e)
         k = len(inner)
         inner_ids = np.arange(n_next, n_next + k)
         n_next += k
@@ -403,6 +404,7 @@ def mesh(
             raise InvalidFace(f"edge {e} at {where(g.xyz[0])} has no vertices")
         nodes = np.concatenate([[a], inner_ids, [b]]).astype(np.int64)
         edge_nodes[e] = nodes
+        edge_s[e] = sk
         seg_list.append(np.stack([nodes[:-1], nodes[1:]], axis=1))
         seg_ids.append(np.full(len(nodes) - 1, e, dtype=np.int64))
     timings["edge_sampling"] = time.perf_counter() - t0
@@ -515,6 +517,7 @@ def mesh(
         sizing_passes=passes,
         warnings=warnings,
         edge_nodes=edge_nodes,
+        edge_s=edge_s,
         edge_faces={e: list(maps.edge_faces[e]) for e in geoms},
         timings=timings,
         executor=None if executor is None else type(executor).__name__,
