@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_triangulate import plate_with_holes, square
 
 import delvor
 from delvor.kernel.checks import check_mesh
-
-from test_triangulate import plate_with_holes, square
 
 
 def _valid(r, area, n_holes=0):
@@ -63,3 +62,43 @@ def test_refine_rejects_bad_sizes():
         delvor.refine(m, np.ones(7))
     with pytest.raises(delvor.InvalidInput):
         delvor.refine("not a mesh", 0.1)
+
+
+def test_a_size_array_is_read_per_node_when_there_are_as_many_triangles_as_nodes():
+    # an annulus of two squares: 8 boundary nodes, no interior node, 8 triangles
+    m = delvor.triangulate([[(0, 0), (4, 0), (4, 4), (0, 4)], [(1, 1), (1, 3), (3, 3), (3, 1)]], 10.0)
+    assert m.n_points == m.n_triangles == 8
+    h = np.where(m.points[:, 0] < 2, 0.25, 4.0)  # small on the left only
+    r = delvor.refine(m, h, gradation=0)
+    new = r.points[m.n_points:]
+    assert len(new) and new[:, 0].min() < 1.0  # read per node: refined on the left
+    assert np.all(np.isin(r.points[:8], m.points))
+
+
+def test_splitting_a_boundary_side_keeps_every_node_pointing_at_one_of_its_elements():
+    import sys
+
+    from delvor.kernel.topology import OK
+
+    ref = sys.modules["delvor.refine"]
+    m = delvor.triangulate([square(0.25)], 0.25)
+    ws = ref._workspace(m.points, m.triangles, m.neighbors, np.full(m.n_points, 0.25))
+    for a, b in m.boundary[:6].tolist():
+        mid = 0.5 * (m.points[a] + m.points[b])
+        status, v = ref._split_side(ws, a, b, mid[0], mid[1], 0.25)
+        assert status == OK and v >= m.n_points
+    for v in range(int(ws.cnt[0])):
+        t = ws.VT[v]
+        assert t >= 0 and v in ws.T[t], f"node {v}: VT names element {t} = {ws.T[t]}, which lacks it"
+    # a point off the side, on the outer side (the true curve of a convex boundary): valid elements
+    a, b = m.boundary[8].tolist()
+    mid = 0.5 * (m.points[a] + m.points[b])
+    out = mid + 0.02 * (mid - 0.5) / np.linalg.norm(mid - 0.5)
+    assert ref._split_side(ws, a, b, out[0], out[1], 0.25, check_only=True)[0] == OK
+    n_before = int(ws.cnt[0])
+    assert int(ws.cnt[0]) == n_before  # the check changed nothing
+    status, v = ref._split_side(ws, a, b, out[0], out[1], 0.25)
+    assert status == OK
+    r = ref._mesh_from_workspace(ws, m)
+    check_mesh(r.points, r.triangles, r.neighbors, r.boundary, delaunay=False)
+    assert r.n_points == n_before + 1

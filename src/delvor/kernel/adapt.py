@@ -16,8 +16,13 @@ from .topology import CHAIN_FAILED, FULL_POINTS, FULL_TRIANGLES, INVALID_STATE, 
 
 
 @jit
-def split_boundary_side(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, t, i, x, y, h):
-    """Insert node (x, y), lying on boundary side ``i`` of triangle ``t``, and split that side in two.
+def split_boundary_side(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, t, i, x, y, h,
+                        check_only=False):
+    """Insert node (x, y), on or near boundary side ``i`` of triangle ``t``, and split that side in two.
+
+    The node may lie off the side (a point of the true curve a chord stands for), on either side of it:
+    the split is made only if every new element is counter-clockwise. With ``check_only`` nothing is
+    changed (only the scratch arrays and the block stamp): the status says whether the split would be made.
 
     Returns (status, new node, number of new elements in NEWT).
 
@@ -51,6 +56,8 @@ def split_boundary_side(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT
         if orient2d(P[p, 0], P[p, 1], P[q, 0], P[q, 1], x, y) <= 0.0:
             return INVALID_STATE, -1, 0
     n_new = m - 1
+    if check_only:
+        return OK, -1, 0
     if n_new - nb > 0 and cnt[2] + (T.shape[0] - cnt[1]) < n_new - nb:
         return FULL_TRIANGLES, -1, 0
     P[v, 0] = x
@@ -89,6 +96,7 @@ def split_boundary_side(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT
                     break
     VT[b] = NEWT[0]
     VT[v] = NEWT[0]
+    VT[a] = NEWT[n_new - 1]  # a starts no side of the open chain: its element is the last one, [S, a, v]
     for r in range(n_new, nb):  # unused slots of the block go back to the free stack
         e = BLK[r]
         for s in range(3):
