@@ -137,3 +137,46 @@ def test_cone_field_without_small_boundary_sizes_is_the_target():
     b = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
     f = ConeField(b, np.full(4, 3.0), 2.0, 0.2, 0.1)
     assert np.all(f(np.array([0.5, 2.0]), np.array([0.5, 0.0])) == 2.0)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_cone_envelope_equals_the_brute_force_envelope(seed):
+    from delvor.cad import _sizing
+
+    rng = np.random.default_rng(seed)
+    t = np.sort(rng.uniform(0, 2 * np.pi, 2000))
+    x, y = 40 * np.cos(t), 25 * np.sin(t)
+    h = rng.uniform(0.1, 3.0, len(t))
+    alpha = math.log(1.25)
+    ref = (h[None] + alpha * np.sqrt((x[:, None] - x[None]) ** 2 + (y[:, None] - y[None]) ** 2)).min(axis=1)
+    assert np.array_equal(_sizing.cone_envelope(x, y, h, alpha), ref)
+
+
+def test_flat_edge_loops_match_the_numpy_expressions():
+    from delvor.cad import _sizing
+
+    rng = np.random.default_rng(7)
+    pieces = [
+        np.sort(np.concatenate([[0.0], rng.uniform(0, L, n), [L]]))
+        for L, n in ((5.0, 30), (12.0, 7), (1.0, 1))
+    ]
+    off = np.concatenate([[0], np.cumsum([len(p) for p in pieces])]).astype(np.int64)
+    s = np.concatenate(pieces)
+    h = rng.uniform(0.05, 3.0, len(s))
+    out = np.empty_like(s)
+    _sizing.grade_edges(s, h, off, 0.2, 0.1, out)
+    assert np.array_equal(
+        out, np.concatenate([grade(p, np.maximum(h[a:b], 0.1), 0.2) for p, a, b in zip(pieces, off, off[1:])])
+    )
+    # interpolation on each piece, as np.interp does it
+    x = [np.sort(rng.uniform(0, p[-1], 50)) for p in pieces]
+    fp = rng.normal(size=(len(s), 3))
+    got = np.empty((150, 3))
+    _sizing.interp_pieces(np.concatenate(x), np.arange(0, 151, 50), s, fp, off, got)
+    ref = np.concatenate(
+        [
+            np.stack([np.interp(xi, p, fp[a:b, c]) for c in range(3)], axis=1)
+            for xi, p, a, b in zip(x, pieces, off, off[1:])
+        ]
+    )
+    assert np.array_equal(got, ref)

@@ -372,9 +372,9 @@ def mesh(
                 changed.add(e)
         if not changed:
             break
-        before = {e: sampling.final[e] for e in geoms}
+        before = sampling.sizes.copy()
         sampling.finish(vertex_of)
-        moved = [e for e in geoms if np.any(sampling.final[e] < before[e] * (1.0 - 1e-3))]
+        moved = sampling.edges_where(sampling.sizes < before * (1.0 - 1e-3))
         dirty = {f for e in moved for f in maps.edge_faces[e] if f in loops}
         if not dirty:
             break

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import CADError, InvalidSize
-from . import occ
+from . import _sizing, occ
 
 __all__ = ["SizingOptions", "EdgeGeometry", "edge_geometry", "grade", "place_nodes", "EdgeSampling"]
 
@@ -234,7 +234,10 @@ def fine_grid(geom: EdgeGeometry, opts: SizingOptions) -> np.ndarray:
     """Arc-length grid for the size function of one edge: the geometric grid refined to ``min_size / 4``."""
     step = 0.25 * opts.min_size
     m = int(min(8193, max(9, math.ceil(geom.length / step) + 1)))
-    return np.union1d(np.linspace(0.0, geom.length, m), geom.s)
+    grid = np.linspace(0.0, geom.length, m)
+    if geom.kind == "line":  # its geometric grid is its two ends, which the linspace has already
+        return grid
+    return np.union1d(grid, geom.s)
 
 
 def curvature_size(geom: EdgeGeometry, s: np.ndarray, opts: SizingOptions) -> np.ndarray:
@@ -261,56 +264,68 @@ def curvature_size(geom: EdgeGeometry, s: np.ndarray, opts: SizingOptions) -> np
 class EdgeSampling:
     """Sizes and nodes of a set of edges, with matched sizes at shared vertices.
 
-    Use: construct, add limits with :meth:`limit` (e.g. local feature size), then :meth:`sample`.
+    Use: construct, add limits with :meth:`limit` (e.g. local feature size), then :meth:`finish` and
+    :meth:`sample`. The grids and sizes of all edges are kept in flat arrays (``s``, ``raw``, ``sizes``;
+    edge ``edges[k]`` owns ``[off[k], off[k + 1])``); ``grid``, ``h`` and ``final`` are per-edge views of them.
     """
 
     def __init__(self, geoms: dict[int, EdgeGeometry], targets: dict[int, float], opts: SizingOptions):
         self.geoms = geoms
         self.opts = opts
         self.targets = targets
+        self.edges = sorted(geoms)
+        self.slot = {e: k for k, e in enumerate(self.edges)}
+        grids = [fine_grid(geoms[e], opts) for e in self.edges]
+        self.off = np.zeros(len(grids) + 1, dtype=np.int64)
+        np.cumsum([len(g) for g in grids], out=self.off[1:])
+        self.s = np.concatenate(grids) if grids else np.empty(0)
+        self.raw = np.empty_like(self.s)
+        self.sizes = np.empty_like(self.s)
         self.grid: dict[int, np.ndarray] = {}
         self.h: dict[int, np.ndarray] = {}
-        for e, g in geoms.items():
-            s = fine_grid(g, opts)
-            self.grid[e] = s
-            self.h[e] = np.minimum(targets[e], curvature_size(g, s, opts))
+        self.final: dict[int, np.ndarray] = {}
+        for k, e in enumerate(self.edges):
+            a, b = self.off[k], self.off[k + 1]
+            g = geoms[e]
+            self.grid[e] = self.s[a:b]
+            self.h[e] = self.raw[a:b]
+            self.final[e] = self.sizes[a:b]
+            if g.kind == "line":
+                self.h[e][:] = targets[e]
+            else:
+                self.h[e][:] = np.minimum(targets[e], curvature_size(g, grids[k], opts))
+        self.length = np.array([geoms[e].length for e in self.edges], dtype=np.float64)
 
     def limit(self, e: int, h: np.ndarray) -> None:
         """Lower the size of edge ``e`` on its grid (``h`` has the grid's length)."""
-        self.h[e] = np.minimum(self.h[e], h)
+        np.minimum(self.h[e], h, out=self.h[e])
 
     def finish(self, vertex_merge: np.ndarray | None = None) -> dict[int, np.ndarray]:
         """Grade every edge, match sizes at vertices, and return the final size on each grid."""
         alpha = self.opts.alpha
         hmin = self.opts.min_size
-        graded = {e: grade(self.grid[e], np.maximum(self.h[e], hmin), alpha) for e in self.geoms}
+        ends = [self._ends(self.geoms[e], vertex_merge) for e in self.edges]
+        v0 = np.array([a for a, _ in ends], dtype=np.int64).reshape(-1)
+        v1 = np.array([b for _, b in ends], dtype=np.int64).reshape(-1)
+        closed = np.array([self.geoms[e].closed for e in self.edges], dtype=np.bool_).reshape(-1)
+        graded = np.empty_like(self.s)
+        _sizing.grade_edges(self.s, self.raw, self.off, alpha, hmin, graded)
         # size at each vertex: the smallest asked by its edges there, and the length of a short edge
-        hv: dict[int, float] = {}
+        nv = int(max(v0.max(initial=-1), v1.max(initial=-1))) + 1
+        hv = np.full(nv, np.inf)
+        _sizing.match_vertices(
+            self.s, graded, self.off, v0, v1, self.length, closed, alpha, hmin, hv, self.sizes
+        )
+        used = np.unique(np.concatenate([v0[v0 >= 0], v1[v1 >= 0]]))
+        self.vertex_size = dict(zip(used.tolist(), hv[used].tolist()))
+        return self.final
 
-        def put(v, value):
-            if v >= 0:
-                hv[v] = min(hv.get(v, np.inf), value)
-
-        for e, g in self.geoms.items():
-            v0, v1 = self._ends(g, vertex_merge)
-            put(v0, graded[e][0])
-            put(v1, graded[e][-1])
-            if not g.closed:
-                put(v0, max(g.length, hmin))
-                put(v1, max(g.length, hmin))
-        out = {}
-        for e, g in self.geoms.items():
-            s = self.grid[e]
-            v0, v1 = self._ends(g, vertex_merge)
-            h = graded[e]
-            if v0 >= 0:
-                h = np.minimum(h, hv[v0] + alpha * s)
-            if v1 >= 0:
-                h = np.minimum(h, hv[v1] + alpha * (g.length - s))
-            out[e] = h
-        self.final = out
-        self.vertex_size = hv
-        return out
+    def edges_where(self, mask: np.ndarray) -> list[int]:
+        """The edges with ``mask`` (over the flat grid arrays) true somewhere, in id order."""
+        if not len(mask):
+            return []
+        hits = np.logical_or.reduceat(mask, self.off[:-1]) & (np.diff(self.off) > 0)
+        return [self.edges[k] for k in np.flatnonzero(hits)]
 
     @staticmethod
     def _ends(g: EdgeGeometry, merge) -> tuple[int, int]:

@@ -17,8 +17,8 @@ import numpy as np
 from ..errors import (
     InvalidFace,
 )
-from . import occ
-from .edges import EdgeGeometry, SizingOptions, place_nodes
+from . import _sizing, occ
+from .edges import EdgeGeometry, SizingOptions
 
 __all__ = [
     "FaceLoops",
@@ -156,64 +156,70 @@ def feature_limits(
     Returns ``{edge id: limit on the edge's grid}`` for the edges that got one.
     """
     step = max(opts.min_size, 0.125 * reach)
-    recs = []  # per oriented edge: id, grid positions, 2D points, inward normals, vertex set
-    for li, loop in enumerate(fl.loops):
-        for e, rev in loop:
-            g = geoms[e]
-            m = int(min(4097, max(3, np.ceil(g.length / step) + 1)))
-            s = np.linspace(0.0, g.length, m)
-            p = fl.frame.to_2d(g.approx_points(s))
-            recs.append([e, s, p, rev, li])
+    recs = [(e, rev, li) for li, loop in enumerate(fl.loops) for e, rev in loop]  # the oriented edges
     if len(recs) < 2:
         return {}
+    # each edge at m equal steps (np.linspace) on the chords of its geometric grid (EdgeGeometry.approx_points)
+    length = np.array([geoms[e].length for e, _, _ in recs])
+    m = np.minimum(4097, np.maximum(3, np.ceil(length / step) + 1)).astype(np.int64)
+    off = np.zeros(len(recs) + 1, dtype=np.int64)
+    np.cumsum(m, out=off[1:])
+    s_all = (np.arange(off[-1]) - np.repeat(off[:-1], m)) * np.repeat(length / (m - 1), m)
+    s_all[off[1:] - 1] = length
+    gs, gxyz, goff = _geometric_grids([geoms[e] for e, _, _ in recs])
+    xyz = np.empty((len(s_all), 3))
+    _sizing.interp_pieces(s_all, off, gs, gxyz, goff, xyz)
+    p = np.ascontiguousarray(fl.frame.to_2d(xyz))
     # interior on the left of each loop: outer loop counter-clockwise, holes clockwise
     areas = {}
     for li in range(len(fl.loops)):
-        ring = np.concatenate([(r[2][::-1] if r[3] else r[2]) for r in recs if r[4] == li])
+        ring = np.concatenate(
+            [
+                (p[off[k] : off[k + 1]][::-1] if r[1] else p[off[k] : off[k + 1]])
+                for k, r in enumerate(recs)
+                if r[2] == li
+            ]
+        )
         x, y = ring[:, 0], ring[:, 1]
         areas[li] = 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
     outer = max(areas, key=lambda k: abs(areas[k]))
-    items = []
-    for e, s, p, rev, li in recs:
-        t = np.gradient(p, axis=0)
-        if rev:
-            t = -t
+    flip = np.empty(len(recs))
+    verts = np.full((len(recs), 2), -1, dtype=np.int64)
+    for k, (e, rev, li) in enumerate(recs):
         left = (areas[li] > 0) if li == outer else (areas[li] < 0)
-        nrm = np.stack([-t[:, 1], t[:, 0]], axis=1) * (1.0 if left else -1.0)
-        nrm /= np.maximum(np.linalg.norm(nrm, axis=1), 1e-300)[:, None]
+        flip[k] = (-1.0 if rev else 1.0) * (1.0 if left else -1.0)
         g = geoms[e]
-        verts = {int(vertex_of[v]) for v in (g.v0, g.v1) if v >= 0}
-        items.append((e, s, p, nrm, verts))
-    lo = np.array([it[2].min(axis=0) for it in items])
-    hi = np.array([it[2].max(axis=0) for it in items])
+        for c, v in enumerate((g.v0, g.v1)):
+            if v >= 0:
+                verts[k, c] = vertex_of[v]
+    nrm = np.empty_like(p)
+    _sizing.boundary_normals(p, off, flip, nrm)
+    lo = np.minimum.reduceat(p, off[:-1], axis=0)
+    hi = np.maximum.reduceat(p, off[:-1], axis=0)
     # pairs of edges whose boxes are within reach
     gap = np.maximum(0.0, np.maximum(lo[:, None, :] - hi[None, :, :], lo[None, :, :] - hi[:, None, :]))
     close = np.hypot(gap[..., 0], gap[..., 1]) < reach
+    edge = np.array([r[0] for r in recs], dtype=np.int64)
+    best = np.full(len(p), np.inf)
+    _sizing.feature_distances(p, nrm, off, edge, verts, close, best)
     out: dict[int, np.ndarray] = {}
-    for i, (e, s, p, nrm, verts) in enumerate(items):
-        best = np.full(len(s), np.inf)
-        for j in np.flatnonzero(close[i]):
-            if j == i:
-                continue
-            e2, _, q, nq, verts2 = items[j]
-            if e2 == e or (verts & verts2):
-                continue
-            d = q[None, :, :] - p[:, None, :]  # (np, nq, 2)
-            dist = np.hypot(d[..., 0], d[..., 1])
-            into = np.einsum("ijk,ik->ij", d, nrm) >= 0.5 * dist
-            back = np.einsum("ijk,jk->ij", -d, nq) >= 0.0
-            dist = np.where(into & back, dist, np.inf)
-            best = np.minimum(best, dist.min(axis=1))
-        if np.isfinite(best).any():
-            lim = opts.feature * best
-            lim = np.where(np.isfinite(lim), lim, np.inf)
-            grid = grids[e]
+    hit = np.logical_or.reduceat(np.isfinite(best), off[:-1])
+    for k in np.flatnonzero(hit):
+        e = recs[k][0]
+        lim = opts.feature * best[off[k] : off[k + 1]]
+        if np.isfinite(lim).any():
             # the limit on the edge's fine grid; inf stays inf
-            finite = np.isfinite(lim)
-            vals = np.interp(grid, s, np.where(finite, lim, 1e300))
+            vals = np.interp(grids[e], s_all[off[k] : off[k + 1]], np.where(np.isfinite(lim), lim, 1e300))
             vals[vals > 1e299] = np.inf
             out[e] = np.minimum(out.get(e, np.inf), vals)
     return out
+
+
+def _geometric_grids(geoms: list[EdgeGeometry]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The geometric grids of ``geoms`` concatenated: arc lengths, 3D points and offsets."""
+    goff = np.zeros(len(geoms) + 1, dtype=np.int64)
+    np.cumsum([len(g.s) for g in geoms], out=goff[1:])
+    return np.concatenate([g.s for g in geoms]), np.concatenate([g.xyz for g in geoms]), goff
 
 
 def cross_face_limits(fl: FaceLoops, sampling, opts: SizingOptions, cache: dict) -> dict[int, np.ndarray]:
@@ -222,34 +228,38 @@ def cross_face_limits(fl: FaceLoops, sampling, opts: SizingOptions, cache: dict)
     gets the hole's grading, as the face's interior will). Returns ``{edge id: limit on the edge's grid}``
     where the limit is lower than the current size somewhere. ``cache`` keeps the face's 2D grid points
     between calls."""
-    from ._field import ConeField
-
     edges = cache.get("edges")
     if edges is None:
         edges = cache["edges"] = sorted({e for lp in fl.loops for e, _ in lp})
-        cache["xy"] = {e: fl.frame.to_2d(sampling.geoms[e].approx_points(sampling.grid[e])) for e in edges}
+        if edges:
+            slots = [sampling.slot[e] for e in edges]
+            index = np.concatenate([np.arange(sampling.off[k], sampling.off[k + 1]) for k in slots])
+            cache["index"] = index
+            cache["grid"] = sampling.s[index]
+            cache["off"] = np.concatenate(
+                [[0], np.cumsum([sampling.off[k + 1] - sampling.off[k] for k in slots])]
+            )
+            gs, gxyz, goff = _geometric_grids([sampling.geoms[e] for e in edges])
+            cache["chords"] = (gs, np.ascontiguousarray(fl.frame.to_2d(gxyz)), goff)
     if not edges:
         return {}
-    xy_of = cache["xy"]
-    src_xy, src_h, probes = [], [], []
-    for e in edges:
-        grid, h, q = sampling.grid[e], sampling.final[e], xy_of[e]
-        s = place_nodes(grid, 0.25 * h)  # sources and probes every quarter size: the cones change little
-        pts = np.stack([np.interp(s, grid, q[:, 0]), np.interp(s, grid, q[:, 1])], axis=1)
-        src_xy.append(pts)
-        src_h.append(np.interp(s, grid, h))
-        probes.append(s)
-    xy = np.concatenate(src_xy)
-    hh = np.concatenate(src_h)
-    cap = float(hh.max()) * 1.000001 + opts.min_size
-    lim_all = ConeField(xy, hh, cap, opts.alpha, opts.min_size)(xy[:, 0], xy[:, 1])
+    h = sampling.sizes[cache["index"]]
+    if h.min() >= h.max() * (1.0 - 1e-3):
+        return {}  # nothing can come out lower by the margin below
+    # sources and probes every quarter size (the cones change little in between), on the chords of the
+    # edges' geometric grids; the exact envelope there
+    start, qs, qh = _sizing.quarter_sources(cache["grid"], h, cache["off"])
+    gs, g2d, goff = cache["chords"]
+    qxy = np.empty((len(qs), 2))
+    _sizing.interp_pieces(qs, start, gs, g2d, goff, qxy)
+    env = _sizing.cone_envelope(qxy[:, 0].copy(), qxy[:, 1].copy(), qh, opts.alpha)
+    lim_all = np.maximum(env, opts.min_size)
     out = {}
-    k = 0
-    for e, s, hs in zip(edges, probes, src_h):
-        lim = lim_all[k : k + len(s)]
-        k += len(s)
-        if np.any(lim < hs * (1.0 - 1e-3)):
-            out[e] = np.interp(sampling.grid[e], s, lim)
+    for k, e in enumerate(edges):
+        a, b = start[k], start[k + 1]
+        lim = lim_all[a:b]
+        if np.any(lim < qh[a:b] * (1.0 - 1e-3)):
+            out[e] = np.interp(sampling.grid[e], qs[a:b], lim)
     return out
 
 

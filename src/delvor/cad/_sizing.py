@@ -1,0 +1,262 @@
+"""Compiled loops of the edge sizing, over flat arrays (every edge's grid concatenated, ``off`` its bounds).
+
+The edges of a model are sized on fine grids (a few thousand points for a long edge); grading them, matching
+them at their vertices, the local feature size and the grading across faces are loops over those grids
+and over pairs of boundary points. Here they run over flat arrays, one call for all edges (or for all
+edges of one face), instead of many small numpy calls per edge. Every loop does the same floating-point
+operations as the numpy expression named in its docstring, in the same order, so the sizes are the same
+to the bit.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..kernel._jit import jit
+
+
+@jit
+def grade_edges(s, h, off, alpha, h_min, out):
+    """``out[a:b] = grade(s[a:b], maximum(h[a:b], h_min), alpha)`` for every edge ``[a, b)`` of ``off``
+    (:func:`delvor.cad.edges.grade`: two running minima of ``h -+ alpha s``)."""
+    for k in range(off.shape[0] - 1):
+        a = off[k]
+        b = off[k + 1]
+        run = np.inf
+        for i in range(a, b):
+            run = min(run, max(h[i], h_min) - alpha * s[i])
+            out[i] = run + alpha * s[i]
+        run = np.inf
+        for i in range(b - 1, a - 1, -1):
+            run = min(run, max(h[i], h_min) + alpha * s[i])
+            back = run - alpha * s[i]
+            if back < out[i]:
+                out[i] = back
+
+
+@jit
+def match_vertices(s, graded, off, v0, v1, length, closed, alpha, h_min, hv, out):
+    """The size at each vertex, the smallest its edges ask for there (their graded end values, and the
+    length of an open edge, at least ``h_min``), into ``hv`` (``inf`` where no edge ends); then each edge
+    capped by the cones ``hv[v0] + alpha s`` and ``hv[v1] + alpha (length - s)`` from its ends."""
+    n = off.shape[0] - 1
+    for k in range(n):
+        a = off[k]
+        b = off[k + 1]
+        ends = (v0[k], v1[k])
+        values = (graded[a], graded[b - 1])
+        for m in range(2):
+            v = ends[m]
+            if v >= 0:
+                hv[v] = min(hv[v], values[m])
+                if not closed[k]:
+                    hv[v] = min(hv[v], max(length[k], h_min))
+    for k in range(n):
+        for i in range(off[k], off[k + 1]):
+            x = graded[i]
+            if v0[k] >= 0:
+                x = min(x, hv[v0[k]] + alpha * s[i])
+            if v1[k] >= 0:
+                x = min(x, hv[v1[k]] + alpha * (length[k] - s[i]))
+            out[i] = x
+
+
+@jit
+def boundary_normals(p, off, flip, nrm):
+    """Unit normals of polylines ``p[a:b]``: ``np.gradient`` along each, turned a quarter to the left
+    (``flip[k] = -1`` for the right), normalised (lengths below 1e-300 left as they are)."""
+    for k in range(off.shape[0] - 1):
+        a = off[k]
+        b = off[k + 1]
+        for i in range(a, b):
+            if i == a:
+                tx = p[a + 1, 0] - p[a, 0]
+                ty = p[a + 1, 1] - p[a, 1]
+            elif i == b - 1:
+                tx = p[i, 0] - p[i - 1, 0]
+                ty = p[i, 1] - p[i - 1, 1]
+            else:
+                tx = (p[i + 1, 0] - p[i - 1, 0]) / 2.0
+                ty = (p[i + 1, 1] - p[i - 1, 1]) / 2.0
+            nx = -ty * flip[k]
+            ny = tx * flip[k]
+            r = max(math.sqrt(nx * nx + ny * ny), 1e-300)
+            nrm[i, 0] = nx / r
+            nrm[i, 1] = ny / r
+
+
+@jit
+def feature_distances(p, nrm, off, edge, verts, close, best):
+    """Local feature size of one face: for each boundary point ``a`` (of polyline ``i``), the distance to
+    the nearest point ``b`` of another polyline ``j`` with ``close[i, j]``, of another edge sharing no
+    vertex with it, such that ``b`` lies within 60 degrees of ``a``'s inward normal (``d . n_a >= |d| / 2``)
+    and ``a`` lies on ``b``'s inner side (``-d . n_b >= 0``); ``best`` (pre-set to ``inf``) is lowered."""
+    m = off.shape[0] - 1
+    for i in range(m):
+        for j in range(m):
+            if j == i or not close[i, j] or edge[j] == edge[i]:
+                continue
+            shared = False
+            for x in range(2):
+                for y in range(2):
+                    if verts[i, x] >= 0 and verts[i, x] == verts[j, y]:
+                        shared = True
+            if shared:
+                continue
+            for a in range(off[i], off[i + 1]):
+                px = p[a, 0]
+                py = p[a, 1]
+                nx = nrm[a, 0]
+                ny = nrm[a, 1]
+                d_best = best[a]
+                for b in range(off[j], off[j + 1]):
+                    dx = p[b, 0] - px
+                    dy = p[b, 1] - py
+                    dist = math.hypot(dx, dy)
+                    if (
+                        dist < d_best
+                        and dx * nx + dy * ny >= 0.5 * dist
+                        and -dx * nrm[b, 0] + -dy * nrm[b, 1] >= 0.0
+                    ):
+                        d_best = dist
+                best[a] = d_best
+
+
+@jit
+def cone_envelope(x, y, h, alpha):
+    """``min_j (h_j + alpha |p_i - p_j|)`` at every point ``p_i`` of the set itself (exact).
+
+    The points go into square buckets (about four points each); each point starts from its own cone
+    (``h_i``) and visits the buckets in rings around its own, skipping a bucket whose smallest ``h`` plus
+    ``alpha`` times its distance cannot go below the minimum so far, and stopping at the first ring that no
+    point of the set could improve on.
+    """
+    n = x.shape[0]
+    out = h.copy()
+    if n < 2:
+        return out
+    x0, x1, y0, y1 = x.min(), x.max(), y.min(), y.max()
+    h_low = h.min()
+    span = max(x1 - x0, y1 - y0)
+    if span <= 0.0:
+        return out
+    c = max(2.0 * math.sqrt(max((x1 - x0) * (y1 - y0), span * span * 1e-4) / n), span / 4096.0)
+    nx = int((x1 - x0) / c) + 1
+    ny = int((y1 - y0) / c) + 1
+    cell = np.empty(n, dtype=np.int64)
+    start = np.zeros(nx * ny + 1, dtype=np.int64)
+    for i in range(n):
+        ci = min(int((x[i] - x0) / c), nx - 1)
+        cj = min(int((y[i] - y0) / c), ny - 1)
+        cell[i] = cj * nx + ci
+        start[cell[i] + 1] += 1
+    for k in range(nx * ny):
+        start[k + 1] += start[k]
+    fill = start[:-1].copy()
+    members = np.empty(n, dtype=np.int64)
+    cell_low = np.full(nx * ny, np.inf)
+    for i in range(n):
+        members[fill[cell[i]]] = i
+        fill[cell[i]] += 1
+        cell_low[cell[i]] = min(cell_low[cell[i]], h[i])
+    for i in range(n):
+        best = h[i]
+        if best <= h_low:
+            continue
+        xi = x[i]
+        yi = y[i]
+        ci = cell[i] % nx
+        cj = cell[i] // nx
+        r = 0
+        while True:
+            if h_low + alpha * (r - 1) * c >= best or (r > ci and r > cj and r >= nx - ci and r >= ny - cj):
+                break
+            for jj in range(max(cj - r, 0), min(cj + r, ny - 1) + 1):
+                ring_row = jj == cj - r or jj == cj + r
+                step = 1 if ring_row else 2 * r
+                ii = ci - r
+                while ii <= ci + r:
+                    if 0 <= ii < nx:
+                        k = jj * nx + ii
+                        low = cell_low[k]
+                        if low < best:
+                            gx = max(x0 + ii * c - xi, xi - (x0 + (ii + 1) * c), 0.0)
+                            gy = max(y0 + jj * c - yi, yi - (y0 + (jj + 1) * c), 0.0)
+                            if low + alpha * math.sqrt(gx * gx + gy * gy) < best:
+                                for m in range(start[k], start[k + 1]):
+                                    j = members[m]
+                                    if h[j] < best:
+                                        dx = x[j] - xi
+                                        dy = y[j] - yi
+                                        v = h[j] + alpha * math.sqrt(dx * dx + dy * dy)
+                                        if v < best:
+                                            best = v
+                    ii += step if r > 0 else 1
+            r += 1
+        out[i] = best
+    return out
+
+
+@jit
+def quarter_sources(s, h, off):
+    """Points every quarter of the size along each edge ``[a, b)`` of ``off`` (arc lengths ``s`` and sizes
+    ``h`` on its grid): the nodes :func:`delvor.cad.edges.place_nodes` would place for ``h / 4``, found in
+    one walk along the grid. Returns their offsets per edge, their arc lengths and their sizes (linear
+    along the grid)."""
+    n_e = off.shape[0] - 1
+    start = np.zeros(n_e + 1, dtype=np.int64)
+    total = np.empty(n_e)
+    count = np.empty(n_e, dtype=np.int64)
+    for k in range(n_e):
+        t = 0.0
+        for i in range(off[k] + 1, off[k + 1]):
+            t += 0.5 * (4.0 / h[i] + 4.0 / h[i - 1]) * (s[i] - s[i - 1])
+        total[k] = t
+        count[k] = max(int(math.ceil(t * (1.0 - 1e-9))), 1)
+        start[k + 1] = start[k] + count[k] + 1
+    qs = np.empty(start[n_e])
+    qh = np.empty(start[n_e])
+    for k in range(n_e):
+        a = off[k]
+        b = off[k + 1]
+        c = start[k]
+        n = count[k]
+        qs[c], qh[c] = s[a], h[a]
+        i = a + 1
+        lo = 0.0  # the integral up to grid point i - 1
+        hi = 0.5 * (4.0 / h[a + 1] + 4.0 / h[a]) * (s[a + 1] - s[a])
+        for q in range(1, n):
+            target = total[k] * q / n
+            while hi < target and i < b - 1:
+                i += 1
+                lo = hi
+                hi = lo + 0.5 * (4.0 / h[i] + 4.0 / h[i - 1]) * (s[i] - s[i - 1])
+            f = (target - lo) / (hi - lo) if hi > lo else 0.0
+            f = min(max(f, 0.0), 1.0)
+            qs[c + q] = s[i - 1] + f * (s[i] - s[i - 1])
+            qh[c + q] = h[i - 1] + f * (h[i] - h[i - 1])
+        qs[c + n], qh[c + n] = s[b - 1], h[b - 1]
+    return start, qs, qh
+
+
+@jit
+def interp_pieces(x, xoff, xp, fp, poff, out):
+    """``out[a:b] = np.interp(x[a:b], xp[c:d], fp[c:d])`` (each column of ``fp``) for every piece ``k``,
+    ``[a, b) = xoff[k:k + 2]``, ``[c, d) = poff[k:k + 2]``, with ``x`` within ``xp``'s range: numpy's own
+    rule (exact at a node, ``slope * (x - xp[j]) + fp[j]`` inside an interval)."""
+    for k in range(xoff.shape[0] - 1):
+        c = poff[k]
+        d = poff[k + 1]
+        j = c
+        for i in range(xoff[k], xoff[k + 1]):
+            v = x[i]
+            while j < d - 1 and xp[j + 1] <= v:
+                j += 1
+            for col in range(fp.shape[1]):
+                if j == d - 1 or xp[j] == v:
+                    out[i, col] = fp[j, col]
+                else:
+                    slope = (fp[j + 1, col] - fp[j, col]) / (xp[j + 1] - xp[j])
+                    out[i, col] = slope * (v - xp[j]) + fp[j, col]
