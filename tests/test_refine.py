@@ -102,3 +102,27 @@ def test_splitting_a_boundary_side_keeps_every_node_pointing_at_one_of_its_eleme
     r = ref._mesh_from_workspace(ws, m)
     check_mesh(r.points, r.triangles, r.neighbors, r.boundary, delaunay=False)
     assert r.n_points == n_before + 1
+
+
+def test_only_elements_whose_size_went_down_are_tested_again():
+    m = delvor.triangulate([square(0.01)], 0.01)
+    same = delvor.refine(m, m.node_size)
+    assert same.n_points == m.n_points and same.info["tested"] < 0.001 * m.n_triangles
+    small = lambda x, y: np.where(np.hypot(x - 0.5, y - 0.5) < 0.03, 0.0025, 0.01)  # noqa: E731
+    r = delvor.refine(m, small)
+    _valid(r, 1.0)
+    assert r.n_points - m.n_points > 300
+    # the sweep's work follows the refined disc and its graded band, not the whole mesh
+    assert r.info["tested"] < 0.25 * m.n_triangles, r.info
+    assert r.info["tested"] < 8 * (r.n_points - m.n_points), r.info
+    assert np.all(r.node_size[: m.n_points] <= m.node_size)
+
+
+def test_a_jump_in_a_callable_size_is_reached_through_a_graded_band():
+    m = delvor.triangulate([square(0.02)], 0.02)
+    small = lambda x, y: np.where(np.hypot(x - 0.5, y - 0.5) < 0.05, 0.005, 0.02)  # noqa: E731
+    graded = delvor.refine(m, small)
+    _valid(graded, 1.0)
+    assert graded.quality().min_angle > 30.0
+    abrupt = delvor.refine(m, small, gradation=0)
+    assert abrupt.quality().min_angle < graded.quality().min_angle

@@ -14,8 +14,9 @@ import numpy as np
 
 from .errors import InvalidInput, InvalidSize, KernelFailure, MeshError
 from .kernel import topology as st
-from .kernel.adapt import split_boundary_side
-from .kernel.smooth import cache_shapes, smooth_pass
+from .kernel.adapt import compact_elements, refine_candidates, split_boundary_side
+from .kernel.refine import RS_INSERTED, RS_TESTED
+from .kernel.smooth import cache_star_shapes, smooth_pass
 from .kernel.state import Workspace
 from .kernel.topology import find_edge
 from .mesh2d import Mesh2D
@@ -37,8 +38,8 @@ def refine(mesh, size, *, min_angle: float = 30.0, split_boundary: bool = True, 
         array is read per node when the mesh has as many triangles as nodes), a
         callable ``f(x, y)`` (``f(x, y, z)`` for a SurfaceMesh), or a number.
     gradation
-        For array sizes (and any size on a SurfaceMesh, whose callable is evaluated at its nodes): the
-        size may grow by at most this much per unit of distance along the mesh
+        For arrays and callables (a callable's background grid, or on a SurfaceMesh its values at the
+        nodes): the size may grow by at most this much per unit of distance along the mesh
         edges (h_v <= h_u + gradation * |uv|), so a small target next to a large one is reached through a
         graded band of good triangles instead of a jump (0 turns it off).
     split_boundary
@@ -56,6 +57,9 @@ def refine(mesh, size, *, min_angle: float = 30.0, split_boundary: bool = True, 
     node_size, field = _node_sizes(mesh.points, mesh.triangles, size)
     if field.implicit and gradation > 0:
         node_size = _limit_gradient(mesh.points, mesh.triangles, node_size, gradation)
+    elif field.kind == "callable" and gradation > 0:
+        field = _graded_grid(field, gradation)
+        node_size = field.at(mesh.points)
     return _refine_2d(mesh, node_size, field, min_angle=min_angle, split_boundary=split_boundary,
                       smooth=smooth, max_points=max_points)
 
@@ -107,7 +111,32 @@ def _limit_gradient(points, triangles, h, beta):
     return h
 
 
-def _workspace(points, triangles, neighbors, node_size) -> Workspace:
+def _graded_grid(field, beta: float):
+    """The background grid of a callable size with the same gradation limit (h_v <= h_u + beta |uv|
+    between neighbouring grid points, diagonals included)."""
+    from dataclasses import replace
+
+    G = field.G.copy()
+    dx, dy = float(field.GP[2]), float(field.GP[3])
+    dd = math.hypot(dx, dy)
+    steps = [((0, 1), dx), ((1, 0), dy), ((1, 1), dd), ((1, -1), dd)]
+    ny, nx = G.shape
+
+    def span(n, j):  # destination and source index ranges of a shift by j along an axis of length n
+        return slice(max(j, 0), n + min(j, 0)), slice(max(-j, 0), n + min(-j, 0))
+
+    for _ in range(4 * (nx + ny)):
+        before = G.copy()
+        for (sy, sx), step in steps:
+            for sgn in (1, -1):
+                (dy_, sy_), (dx_, sx_) = span(ny, sgn * sy), span(nx, sgn * sx)
+                np.minimum(G[dy_, dx_], G[sy_, sx_] + beta * step, out=G[dy_, dx_])
+        if np.array_equal(G, before):
+            break
+    return replace(field, G=np.ascontiguousarray(G))
+
+
+def _workspace(points, triangles, neighbors, node_size, background: bool = True) -> Workspace:
     n, m = len(points), len(triangles)
     ws = Workspace(0, n + n // 8 + 1024)  # spare room for the new nodes; it grows when more are needed
     while ws.T.shape[0] < m + m // 8 + 2048:
@@ -120,22 +149,17 @@ def _workspace(points, triangles, neighbors, node_size) -> Workspace:
     ws.VT[triangles.ravel()] = np.repeat(np.arange(m), 3)
     ws.H[:n] = node_size
     ws.cnt[0], ws.cnt[1], ws.cnt[4] = n, m, m
-    # the mesh being refined is the background of the new spacing (eq. 6)
-    ws.set_background(triangles, neighbors, ws.H[: ws.P.shape[0]].copy())
+    if background:  # the mesh being refined is the background of the new spacing (eq. 6)
+        ws.set_background(triangles, neighbors, ws.H[: ws.P.shape[0]].copy())
     return ws
 
 
-def _split_boundary(ws: Workspace, field, n_old: int, limit: int) -> None:
-    """Split every boundary side longer than sqrt(2) times the size at its midpoint, until none is."""
+def _split_boundary(ws: Workspace, field, segments: np.ndarray, limit: int) -> None:
+    """Split every boundary segment longer than sqrt(2) times the size at its midpoint, until none is.
+    ``segments``: the boundary segments a -> b (domain on the left); the work is proportional to them."""
+    segs = np.asarray(segments, dtype=np.int64).reshape(-1, 2)
     for _ in range(64):
-        live = ws.live_triangles()
-        tri = ws.T[live]
-        sides = np.argwhere(ws.N[live] < 0)
-        if len(sides) == 0:
-            return
-        i_idx = sides[:, 1]
-        a = tri[sides[:, 0], i_idx]
-        b = tri[sides[:, 0], (i_idx + 1) % 3]
+        a, b = segs[:, 0], segs[:, 1]
         mid = 0.5 * (ws.P[a] + ws.P[b])
         length = np.linalg.norm(ws.P[a] - ws.P[b], axis=1)
         h = 0.5 * (ws.H[a] + ws.H[b]) if field.implicit else field.at(mid)
@@ -144,13 +168,16 @@ def _split_boundary(ws: Workspace, field, n_old: int, limit: int) -> None:
             return
         if ws.cnt[0] + len(long) > limit:
             raise KernelFailure("boundary splitting would exceed max_points")
-        for k in long:
-            # the side may have been regenerated by an earlier split of this round: look it up again
+        new = np.empty(len(long), dtype=np.int64)
+        for r, k in enumerate(long.tolist()):
             status, v = _split_side(ws, int(a[k]), int(b[k]), mid[k, 0], mid[k, 1], h[k])
-            if status == st.INVALID_STATE and v == -2:
-                continue
             if status != st.OK:
                 raise KernelFailure(f"splitting boundary segment {int(a[k])}-{int(b[k])} failed (status {status})")
+            new[r] = v
+        # a -> b becomes a -> v, v -> b
+        out = np.insert(segs, long + 1, np.stack([new, b[long]], axis=1), axis=0)
+        out[long + np.arange(len(long)), 1] = new
+        segs = out
 
 
 def _split_side(ws: Workspace, a: int, b: int, x: float, y: float, h: float, check_only: bool = False):
@@ -175,48 +202,42 @@ def _split_side(ws: Workspace, a: int, b: int, x: float, y: float, h: float, che
 
 def _refine_2d(mesh: Mesh2D, node_size, field, *, min_angle, split_boundary, smooth, max_points) -> Mesh2D:
     n_old = mesh.n_points
-    ws = _workspace(mesh.points, mesh.triangles, mesh.neighbors, node_size)
+    ws = _workspace(mesh.points, mesh.triangles, mesh.neighbors, node_size, background=field.implicit)
     if split_boundary:
-        _split_boundary(ws, field, n_old, max_points)
-    _refine_workspace(ws, field, n_old, min_angle=min_angle, smooth=smooth, max_points=max_points)
+        _split_boundary(ws, field, mesh.boundary, max_points)
+    _refine_workspace(ws, field, n_old, _made_for(mesh), min_angle=min_angle, smooth=smooth,
+                      max_points=max_points)
     return _mesh_from_workspace(ws, mesh)
 
 
-def _refine_workspace(ws: Workspace, field, n_old: int, *, min_angle, smooth, max_points) -> None:
-    """The refinement sweep, the shape repair and the smoothing of the new nodes, in place."""
+def _made_for(mesh: Mesh2D) -> np.ndarray:
+    """The size each node of ``mesh`` was made for (+inf where unknown)."""
+    h = np.asarray(mesh.node_size, dtype=np.float64)
+    if h.shape != (mesh.n_points,):
+        return np.full(mesh.n_points, np.inf)
+    return np.where(np.isfinite(h) & (h > 0), h, np.inf)
+
+
+def _refine_workspace(ws: Workspace, field, n_old: int, made_for: np.ndarray, *, min_angle, smooth,
+                      max_points) -> None:
+    """The refinement sweep, the shape repair and the smoothing of the new nodes, in place.
+
+    ``made_for``: the size each of the ``n_old`` old nodes was made for; an element whose new size is
+    not below it is not tested again (see ``kernel.adapt.refine_candidates``)."""
     from .triangulate import _lawson, _run_refine
 
-    # seed the sweep with the elements too large for the new size only: the work grows with the number
-    # of new nodes, not with the size of the mesh
-    live = ws.live_triangles()
-    tri = ws.T[live]
-    a, b, c = ws.P[tri[:, 0]], ws.P[tri[:, 1]], ws.P[tri[:, 2]]
-    ab, bc, ca = b - a, c - b, a - c
-    two_area = np.abs(ab[:, 0] * ca[:, 1] - ab[:, 1] * ca[:, 0])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        # R = |ab| |bc| |ca| / (4 A), compared squared: R^2 > d^2 / 3
-        r2 = np.einsum("ij,ij->i", ab, ab) * np.einsum("ij,ij->i", bc, bc) * np.einsum("ij,ij->i", ca, ca)
-        r2 = r2 / (4.0 * two_area * two_area)
-    if field.implicit:
-        d = ws.H[tri].mean(axis=1)
-    else:
-        d = field.at((a + b + c) / 3.0)
-    candidates = live[(r2 > d * d / 3.0) | (tri >= n_old).any(axis=1)]
-    ws.qs[:] = 0
+    h_old = np.full(ws.P.shape[0], np.inf)
+    h_old[:n_old] = made_for
+    high = int(ws.cnt[1])
     ws.INQ[:] = 0
-    ws.Q[: len(candidates)] = candidates
-    ws.qs[:] = (0, len(candidates), len(candidates))
-    ws.INQ[candidates] = 1
+    refine_candidates(ws.P, ws.T, ws.H, h_old, high, n_old, field.G, field.GP, ws.Q, ws.INQ, ws.qs, True)
     sin2 = math.sin(math.radians(min_angle)) ** 2
     params = np.array([1.0, 0.0, 5, max_points, ws.T.shape[0] + 16, 2**-0.5, 2, 0.5, 0.0])
     _run_refine(ws, field, params, max_points, max_points)
     # shape repair only among the new elements
-    live = ws.live_triangles()
-    new = live[(ws.T[live] >= n_old).any(axis=1)]
     ws.INQ[:] = 0
-    ws.Q[: len(new)] = new
-    ws.qs[:] = (0, len(new), len(new))
-    ws.INQ[new] = 1
+    refine_candidates(ws.P, ws.T, ws.H, h_old, int(ws.cnt[1]), n_old, field.G, field.GP, ws.Q, ws.INQ, ws.qs,
+                      False)
     params[1] = sin2
     params[8] = 1.0
     _run_refine(ws, field, params, max_points, max_points)
@@ -226,7 +247,7 @@ def _refine_workspace(ws: Workspace, field, n_old: int, *, min_angle, smooth, ma
         TS = np.zeros(ws.T.shape[0])
         g, s = np.empty(256), np.empty(256)
         for _ in range(4):
-            cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS)
+            cache_star_shapes(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), ring, 256, TG, TS)
             _, moved, _, n_stack = smooth_pass(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), 0.7, sin2, ring,
                                                256, ws.STK, TG, TS, g, s)
             _lawson(ws, min(n_stack, ws.STK.shape[0]))
@@ -236,12 +257,7 @@ def _refine_workspace(ws: Workspace, field, n_old: int, *, min_angle, smooth, ma
 
 def _mesh_from_workspace(ws: Workspace, mesh: Mesh2D) -> Mesh2D:
     n = int(ws.cnt[0])
-    live = ws.live_triangles()
-    tmap = np.full(ws.T.shape[0], -1, dtype=np.int64)
-    tmap[live] = np.arange(len(live))
-    tri = ws.T[live].copy()
-    nbr = ws.N[live]
-    nbr = np.where(nbr >= 0, tmap[np.maximum(nbr, 0)], -1)
+    tri, nbr = compact_elements(ws.T, ws.N, int(ws.cnt[1]))
     # boundary segments in the input order, each original segment followed along its new pieces
     sides = np.argwhere(nbr < 0)
     a = tri[sides[:, 0], sides[:, 1]]
@@ -261,10 +277,14 @@ def _mesh_from_workspace(ws: Workspace, mesh: Mesh2D) -> Mesh2D:
             if v == q:
                 break
     info = dict(mesh.info)
-    info.update(refined_from=mesh.n_points, new_nodes=n - mesh.n_points)
+    info.update(refined_from=mesh.n_points, new_nodes=n - mesh.n_points, tested=int(ws.RS[RS_TESTED]),
+                inserted=int(ws.RS[RS_INSERTED]))
+    # an old node is made for the smaller of its old size and the new one (there is no coarsening)
+    node_size = ws.H[:n].copy()
+    node_size[: mesh.n_points] = np.minimum(node_size[: mesh.n_points], _made_for(mesh))
     return Mesh2D(points=ws.P[:n].copy(), triangles=tri, neighbors=nbr, boundary=np.array(seg, dtype=np.int64),
                   boundary_loop=np.array(loop, dtype=np.int64), n_boundary_nodes=mesh.n_boundary_nodes,
-                  node_size=ws.H[:n].copy(), info=info)
+                  node_size=node_size, info=info)
 
 
 def _refine_surface(sm: SurfaceMesh, size, *, min_angle, split_boundary, smooth, gradation,
@@ -284,7 +304,7 @@ def _refine_surface(sm: SurfaceMesh, size, *, min_angle, split_boundary, smooth,
         faces[fid] = _FaceState(m2, gids, sm.face_frames[fid], field,
                                 _workspace(m2.points, m2.triangles, m2.neighbors, node_size))
     points = [np.asarray(sm.points)]
-    sizes = [np.asarray(sm.node_size)]
+    sizes = [np.minimum(np.asarray(sm.node_size), global_h) if sm.node_size.shape == global_h.shape else global_h]
     n_global = sm.n_points
     info = dict(sm.info)
     edge_nodes = dict(info.get("edge_nodes", {}))
@@ -305,7 +325,8 @@ def _refine_surface(sm: SurfaceMesh, size, *, min_angle, split_boundary, smooth,
         ws, m2 = fs.ws, fs.mesh
         n_old = m2.n_points
         n_split = int(ws.cnt[0]) - n_old  # the nodes put on CAD edges, in local order
-        _refine_workspace(ws, fs.field, n_old, min_angle=min_angle, smooth=smooth, max_points=max_points)
+        _refine_workspace(ws, fs.field, n_old, _made_for(m2), min_angle=min_angle, smooth=smooth,
+                          max_points=max_points)
         r = _mesh_from_workspace(ws, m2)
         origin, xd, yd = (np.asarray(v, dtype=np.float64) for v in fs.frame[:3])
         interior = r.points[n_old + n_split:]

@@ -33,12 +33,12 @@ class SizeField:
 
     def at(self, xy: np.ndarray) -> np.ndarray:
         """Size at points (n, 2) (explicit fields only)."""
-        from .kernel.sizing_kernel import grid_size
+        from .kernel.sizing_kernel import grid_sizes
 
-        xy = np.asarray(xy, dtype=np.float64)
-        return np.array([grid_size(self.G, self.GP, x, y) for x, y in xy]) if len(xy) < 64 else _grid_many(
-            self.G, self.GP, xy
-        )
+        xy = np.ascontiguousarray(xy, dtype=np.float64).reshape(-1, 2)
+        out = np.empty(len(xy))
+        grid_sizes(self.G, self.GP, xy, out)
+        return out
 
     def estimate_nodes(self, area: float, bbox) -> float:
         """Nodes an ideal mesh of equilateral triangles would need: 2 A / (sqrt(3) h^2) integrated."""
@@ -46,19 +46,6 @@ class SizeField:
             return 0.0
         inv = np.mean(1.0 / self.G**2)
         return 2.0 * area * inv / math.sqrt(3.0)
-
-
-def _grid_many(G, GP, xy):
-    ny, nx = G.shape
-    if nx == 1 and ny == 1:
-        return np.full(len(xy), G[0, 0])
-    fx = np.clip((xy[:, 0] - GP[0]) / GP[2], 0, nx - 1)
-    fy = np.clip((xy[:, 1] - GP[1]) / GP[3], 0, ny - 1)
-    i = np.minimum(np.floor(fx).astype(np.int64), nx - 2)
-    j = np.minimum(np.floor(fy).astype(np.int64), ny - 2)
-    u = fx - i
-    w = fy - j
-    return (1 - u) * (1 - w) * G[j, i] + u * (1 - w) * G[j, i + 1] + (1 - u) * w * G[j + 1, i] + u * w * G[j + 1, i + 1]
 
 
 def _check_positive(values: np.ndarray, what: str, at: np.ndarray | None = None) -> None:

@@ -9,9 +9,12 @@ segments.
 
 from __future__ import annotations
 
+import numpy as np
+
 from ._jit import jit
 from .insert import CNT_POINTS, CNT_STAMP, alloc_triangle, boundary_chain, remeshing_block
 from .predicates import orient2d
+from .sizing_kernel import grid_size
 from .topology import CHAIN_FAILED, FULL_POINTS, FULL_TRIANGLES, INVALID_STATE, OK, nxt
 
 
@@ -107,3 +110,73 @@ def split_boundary_side(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT
     cnt[4] += n_new - nb
     cnt[CNT_POINTS] = v + 1
     return OK, v, n_new
+
+
+@jit
+def refine_candidates(P, T, H, H_old, high, n_old, G, GP, Q, INQ, qs, sizes):
+    """Put in the ring the elements touching a new node (>= ``n_old``) and, if ``sizes``, those too large
+    for the new size; their count.
+
+    Too large: circumradius R > D / sqrt(3), D the new size at the element (the mean of its corners' ``H``
+    for the implicit spacing, empty ``G``; else the background grid at its centroid), and either D below
+    the size the element was made for (the mean of ``H_old``, +inf when unknown) or R > sqrt(2) D /
+    sqrt(3). An element made for a size D_old <= D has passed the spacing and shape tests at D already: it
+    is not tested again, so the sweep's work grows with the region whose size went down.
+    """
+    count = 0
+    explicit = G.shape[0] != 0
+    for t in range(high):
+        a = T[t, 0]
+        if a < 0:
+            continue
+        b = T[t, 1]
+        c = T[t, 2]
+        pick = a >= n_old or b >= n_old or c >= n_old
+        if sizes and not pick:
+            ax, ay = P[a, 0], P[a, 1]
+            bx, by = P[b, 0], P[b, 1]
+            cx, cy = P[c, 0], P[c, 1]
+            if explicit:
+                d = grid_size(G, GP, (ax + bx + cx) / 3.0, (ay + by + cy) / 3.0)
+            else:
+                d = (H[a] + H[b] + H[c]) / 3.0
+            d_old = (H_old[a] + H_old[b] + H_old[c]) / 3.0
+            l0 = (bx - ax) ** 2 + (by - ay) ** 2
+            l1 = (cx - bx) ** 2 + (cy - by) ** 2
+            l2 = (ax - cx) ** 2 + (ay - cy) ** 2
+            two_area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+            # R^2 = l0 l1 l2 / (4 A)^2 = l0 l1 l2 / (2 * two_area)^2, compared with D^2 / 3
+            lhs = 3.0 * l0 * l1 * l2
+            rhs = d * d * 4.0 * two_area * two_area
+            if lhs > rhs and (d < d_old * (1.0 - 1e-9) or lhs > 2.0 * rhs):
+                pick = True
+        if pick:
+            Q[count] = t
+            INQ[t] = 1
+            count += 1
+    qs[0] = 0
+    qs[1] = count
+    qs[2] = count
+    return count
+
+
+@jit
+def compact_elements(T, N, high):
+    """The live elements (T[j, 0] >= 0) renumbered 0, 1, ... in slot order: (KLM, NEXT) as new arrays."""
+    new_id = np.full(high, -1, dtype=np.int64)
+    m = 0
+    for t in range(high):
+        if T[t, 0] >= 0:
+            new_id[t] = m
+            m += 1
+    tri = np.empty((m, 3), dtype=np.int64)
+    nbr = np.empty((m, 3), dtype=np.int64)
+    for t in range(high):
+        j = new_id[t]
+        if j < 0:
+            continue
+        for i in range(3):
+            tri[j, i] = T[t, i]
+            u = N[t, i]
+            nbr[j, i] = new_id[u] if u >= 0 else -1
+    return tri, nbr

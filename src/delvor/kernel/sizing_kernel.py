@@ -69,3 +69,10 @@ def size_at(G, GP, P, BT, BN, BH, BGT, hint, x, y):
     lo = min(BH[a], min(BH[b], BH[c]))
     hi = max(BH[a], max(BH[b], BH[c]))
     return min(max(d, lo), hi), tb
+
+
+@jit
+def grid_sizes(G, GP, XY, out):
+    """``grid_size`` at every point of XY (n, 2), into ``out``."""
+    for k in range(XY.shape[0]):
+        out[k] = grid_size(G, GP, XY[k, 0], XY[k, 1])

@@ -80,14 +80,18 @@ def shape_measures(ax, ay, bx, by, cx, cy):
 def cache_shapes(P, T, high, TG, TS):
     """gamma and sin^2(smallest angle) of every live triangle, into TG and TS."""
     for t in range(high):
-        a = T[t, 0]
-        if a < 0:
-            continue
-        b = T[t, 1]
-        c = T[t, 2]
-        g, sa = shape_measures(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1])
-        TG[t] = g
-        TS[t] = sa
+        if T[t, 0] >= 0:
+            _cache_shape(P, T, t, TG, TS)
+
+
+@jit
+def _cache_shape(P, T, t, TG, TS):
+    a = T[t, 0]
+    b = T[t, 1]
+    c = T[t, 2]
+    g, sa = shape_measures(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1])
+    TG[t] = g
+    TS[t] = sa
 
 
 @jit
@@ -168,3 +172,13 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, 
                 STK[n_stack] = t
                 n_stack += 1
     return OK, moved, max_move, n_stack
+
+
+@jit
+def cache_star_shapes(P, T, N, VT, first, n_points, RING, limit, TG, TS):
+    """``cache_shapes`` for the triangles around the interior nodes ``first`` .. ``n_points - 1`` only (the
+    ones ``smooth_pass`` over those nodes reads), so local smoothing costs what its nodes do."""
+    for v in range(first, n_points):
+        n = star(T, N, VT, v, RING, limit)
+        for q in range(max(n, 0)):
+            _cache_shape(P, T, RING[q], TG, TS)
