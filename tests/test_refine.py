@@ -108,7 +108,7 @@ def test_only_elements_whose_size_went_down_are_tested_again():
     m = delvor.triangulate([square(0.01)], 0.01)
     same = delvor.refine(m, m.node_size)
     assert same.n_points == m.n_points and same.info["tested"] < 0.001 * m.n_triangles
-    small = lambda x, y: np.where(np.hypot(x - 0.5, y - 0.5) < 0.03, 0.0025, 0.01)  # noqa: E731
+    small = lambda x, y: np.where(np.hypot(x - 0.5, y - 0.5) < 0.03, 0.0025, 0.01)
     r = delvor.refine(m, small)
     _valid(r, 1.0)
     assert r.n_points - m.n_points > 300
@@ -120,7 +120,7 @@ def test_only_elements_whose_size_went_down_are_tested_again():
 
 def test_a_jump_in_a_callable_size_is_reached_through_a_graded_band():
     m = delvor.triangulate([square(0.02)], 0.02)
-    small = lambda x, y: np.where(np.hypot(x - 0.5, y - 0.5) < 0.05, 0.005, 0.02)  # noqa: E731
+    small = lambda x, y: np.where(np.hypot(x - 0.5, y - 0.5) < 0.05, 0.005, 0.02)
     graded = delvor.refine(m, small)
     _valid(graded, 1.0)
     assert graded.quality().min_angle > 30.0
