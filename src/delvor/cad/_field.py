@@ -93,6 +93,8 @@ def _query(px, py, lab, x0, y0, dx, dy, bx, by, bh, alpha, cap, floor_):
         ci = min(max(int(math.floor((x - x0) / dx)), 0), nx - 1)
         cj = min(max(int(math.floor((y - y0) / dy)), 0), ny - 1)
         best = cap
+        s0 = -1  # the last two cones evaluated (neighbouring corners mostly name the same cone)
+        s1 = -1
         for j in range(cj, cj + 2):
             if j < 0 or j >= ny:
                 continue
@@ -100,7 +102,9 @@ def _query(px, py, lab, x0, y0, dx, dy, bx, by, bh, alpha, cap, floor_):
                 if i < 0 or i >= nx:
                     continue
                 s = lab[j, i]
-                if s >= 0:
+                if s >= 0 and s != s0 and s != s1:
+                    s1 = s0
+                    s0 = s
                     v = bh[s] + alpha * math.sqrt((x - bx[s]) ** 2 + (y - by[s]) ** 2)
                     if v < best:
                         best = v

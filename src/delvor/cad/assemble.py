@@ -33,7 +33,7 @@ from ..errors import InvalidFace, InvalidInput, InvalidSize, NonManifold, NoPlan
 from ..surface import SkippedFace, SurfaceMesh
 from . import occ
 from .edges import EdgeSampling, SizingOptions, edge_geometry
-from .faces import cross_face_limits, face_loops, feature_limits, loop_nodes, where
+from .faces import cross_face_limits, face_loops, feature_limits, loop_nodes, signed_area, where
 from .parallel import FaceTask, check_executor, check_progress, run_faces
 
 __all__ = ["mesh", "to_shape", "NonManifold"]
@@ -427,7 +427,7 @@ def mesh(
             plan.append(SkippedFace(f, "degenerate (no usable wire)", "plane"))
             continue
         xy = [fl.frame.to_2d(points_so_far[r]) for r in rings]
-        areas = np.array([_signed_area(p) for p in xy])
+        areas = np.array([signed_area(p) for p in xy])
         order = np.argsort(-np.abs(areas), kind="stable")
         rings = [rings[i] for i in order]
         if len(rings[0]) < 3:
@@ -550,8 +550,8 @@ def _face_task(f, frame, kept, points3, h_face, opts, kopts, area) -> FaceTask:
     k = 0
     for lp in kept:
         p = xy[k : k + len(lp)]
-        seg = np.hypot(*(np.roll(p, -1, axis=0) - p).T)
-        hb[k : k + len(lp)] = 0.5 * (seg + np.roll(seg, 1))
+        seg = np.hypot(*(np.concatenate((p[1:], p[:1])) - p).T)  # the segments from each node
+        hb[k : k + len(lp)] = 0.5 * (seg + np.concatenate((seg[-1:], seg[:-1])))
         loops2d.append(p)
         k += len(lp)
     return FaceTask(
@@ -617,8 +617,3 @@ def _finite(x) -> bool:
         return bool(np.isfinite(float(x)) and float(x) > 0)
     except (TypeError, ValueError):
         return False
-
-
-def _signed_area(p: np.ndarray) -> float:
-    x, y = p[:, 0], p[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))

@@ -26,6 +26,7 @@ __all__ = [
     "feature_limits",
     "cross_face_limits",
     "loop_nodes",
+    "signed_area",
     "cone_size",
     "where",
 ]
@@ -127,6 +128,14 @@ def _chain(ids: list[int], ends: list[tuple[int, int]]) -> list[tuple[int, bool]
     return out if cur == start else None
 
 
+def signed_area(p: np.ndarray) -> float:
+    """The signed area of the closed polygon ``p`` (n, 2), positive when counter-clockwise (shoelace)."""
+    x, y = p[:, 0], p[:, 1]
+    x_next = np.concatenate((x[1:], x[:1]))  # np.roll(x, -1), without its overhead
+    y_next = np.concatenate((y[1:], y[:1]))
+    return 0.5 * float(np.dot(x, y_next) - np.dot(x_next, y))
+
+
 def loop_nodes(loop: list[tuple[int, bool]], edge_nodes: dict[int, np.ndarray]) -> np.ndarray:
     """Global node ids around one loop (the closing node not repeated)."""
     parts = []
@@ -180,8 +189,7 @@ def feature_limits(
                 if r[2] == li
             ]
         )
-        x, y = ring[:, 0], ring[:, 1]
-        areas[li] = 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+        areas[li] = signed_area(ring)
     outer = max(areas, key=lambda k: abs(areas[k]))
     flip = np.empty(len(recs))
     verts = np.full((len(recs), 2), -1, dtype=np.int64)

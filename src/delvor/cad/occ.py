@@ -267,8 +267,7 @@ def is_degenerated(edge) -> bool:
 
 
 def vertex_point(vertex) -> np.ndarray:
-    p = BRep_Tool.Pnt_s(vertex)
-    return np.array([p.X(), p.Y(), p.Z()])
+    return np.array(BRep_Tool.Pnt_s(vertex).Coord())
 
 
 def _xyz(v) -> np.ndarray:
@@ -371,25 +370,28 @@ class Curve:
         b = self.u1 if u1 is None else u1
         return float(GCPnts_AbscissaPoint.Length_s(self.adaptor, a, b, self.TOL))
 
+    # the loops below are the cost of sampling a curved edge: one OCCT call per point and one ``Coord()``
+    # (a tuple) per vector, collected in a list and converted once
+
     def points(self, u: np.ndarray) -> np.ndarray:
-        out = np.empty((len(u), 3))
         p = gp_Pnt()
-        for k, t in enumerate(np.asarray(u, dtype=np.float64)):
-            self.adaptor.D0(float(t), p)
-            out[k] = (p.X(), p.Y(), p.Z())
-        return out
+        d0 = self.adaptor.D0
+        out = []
+        for t in np.asarray(u, dtype=np.float64).tolist():
+            d0(t, p)
+            out.append(p.Coord())
+        return np.array(out, dtype=np.float64).reshape(-1, 3)
 
     def derivatives(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Points, first and second derivatives at parameters ``u``."""
-        n = len(u)
-        pts, d1, d2 = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
         p, v1, v2 = gp_Pnt(), gp_Vec(), gp_Vec()
-        for k, t in enumerate(np.asarray(u, dtype=np.float64)):
-            self.adaptor.D2(float(t), p, v1, v2)
-            pts[k] = (p.X(), p.Y(), p.Z())
-            d1[k] = (v1.X(), v1.Y(), v1.Z())
-            d2[k] = (v2.X(), v2.Y(), v2.Z())
-        return pts, d1, d2
+        d2 = self.adaptor.D2
+        out = []
+        for t in np.asarray(u, dtype=np.float64).tolist():
+            d2(t, p, v1, v2)
+            out.append(p.Coord() + v1.Coord() + v2.Coord())
+        a = np.array(out, dtype=np.float64).reshape(-1, 9)
+        return a[:, 0:3].copy(), a[:, 3:6].copy(), a[:, 6:9].copy()
 
     def parameter_at_length(self, s: float, u_start: float) -> float:
         """The parameter at arc length ``s`` from parameter ``u_start``."""
