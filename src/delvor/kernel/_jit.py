@@ -7,7 +7,10 @@ numba's on-disk cache checks only the timestamp of the file that holds a functio
 holding the functions it calls: after an edit of ``predicates.py`` a cached ``insert.py`` kernel would
 keep the old predicates inlined. So the cache is keyed on the kernel as a whole: a digest of every
 kernel source file is kept beside the cache, and when it changes the kernel's cache files are removed
-before anything is compiled or loaded.
+before anything is compiled or loaded. numba keeps them in ``__pycache__`` beside the sources, or, with
+``NUMBA_CACHE_DIR`` set, in the subfolder of that directory it names after the source folder
+(``kernel_<sha1 of the folder's path>``); the digest is kept in that folder too.
+
 """
 
 from __future__ import annotations
@@ -29,22 +32,28 @@ def _kernel_digest(folder: Path) -> str:
     return h.hexdigest()
 
 
+def _cache_dirs(folder: str) -> list[Path]:
+    """The folders where numba caches the functions of the source folder ``folder``."""
+    dirs = [Path(folder) / "__pycache__"]
+    user_dir = os.environ.get("NUMBA_CACHE_DIR")
+    if user_dir:
+        # numba's UserProvidedCacheLocator: <NUMBA_CACHE_DIR>/<folder name>_<sha1 of the folder's path>
+        dirs.append(Path(user_dir) / f"{os.path.basename(folder)}_{hashlib.sha1(folder.encode()).hexdigest()}")
+    return dirs
+
+
 def _drop_stale_cache() -> None:
     """Remove this package's numba cache files when any kernel source changed since they were written."""
-    folder = Path(__file__).resolve().parent
+    folder = os.path.dirname(os.path.abspath(__file__))
     try:
-        digest = _kernel_digest(folder)
-        cache_dirs = [folder / "__pycache__"]
-        user_dir = os.environ.get("NUMBA_CACHE_DIR")
-        if user_dir:
-            cache_dirs.append(Path(user_dir))
-        for cache in cache_dirs:
+        digest = _kernel_digest(Path(folder))
+        for cache in _cache_dirs(folder):
             stamp = cache / "delvor-kernel.digest"
             if stamp.exists() and stamp.read_text() == digest:
                 continue
             if cache.is_dir():
-                for f in cache.rglob("*"):
-                    if f.suffix in (".nbi", ".nbc") and ("delvor" in str(f) or cache.name == "__pycache__"):
+                for f in cache.iterdir():
+                    if f.suffix in (".nbi", ".nbc"):
                         f.unlink(missing_ok=True)
             cache.mkdir(parents=True, exist_ok=True)
             stamp.write_text(digest)
