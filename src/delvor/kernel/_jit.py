@@ -11,6 +11,11 @@ before anything is compiled or loaded. numba keeps them in ``__pycache__`` besid
 ``NUMBA_CACHE_DIR`` set, in the subfolder of that directory it names after the source folder
 (``kernel_<sha1 of the folder's path>``); the digest is kept in that folder too.
 
+numba compiles a jitted callee once per argument type, and an integer or boolean constant passed from
+jitted code is typed as a literal (``Literal[int](0)``): ``f(x, 0)``, ``f(x, 1)`` and ``f(x, i)`` are three
+compilations of ``f``, each copied into every kernel that calls it. A variable first set to a constant
+(``t = 0`` before a loop) triggers one for the constant as well. Where that would compile a callee
+twice, kernels pass the value as ``np.int64(...)`` / ``np.bool_(...)``.
 """
 
 from __future__ import annotations

@@ -236,7 +236,7 @@ def insert_node(P, T, N, C, VT, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, v, t
     """
     x = P[v, 0]
     y = P[v, 1]
-    t0, code = walk(P, T, N, C, t_start, x, y, max(walk_limit, T.shape[0] + 16), False)
+    t0, code = walk(P, T, N, C, t_start, x, y, max(walk_limit, T.shape[0] + 16), np.bool_(False))
     if code == 2:
         return WALK_FAILED, t0, 0
     if code == 1:
@@ -299,7 +299,7 @@ def boundary_triangulation(P, T, N, C, VT, MARK, BLK, CA, CB, CO, CC, FREE, NEWT
     VT[f + 1] = 0
     VT[f + 2] = 0
     VT[f + 3] = 1
-    t = 0
+    t = np.int64(0)  # typed, not Literal[int](0): no second compilation of insert_node (see _jit.py)
     for q in range(n_nodes):
         v = order[q]
         status, t0, m = insert_node(P, T, N, C, VT, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, v, t, walk_limit)

@@ -84,11 +84,12 @@ def frontal_node(ax, ay, bx, by, cx, cy, h):
     l0 = (bx - ax) ** 2 + (by - ay) ** 2
     l1 = (cx - bx) ** 2 + (cy - by) ** 2
     l2 = (ax - cx) ** 2 + (ay - cy) ** 2
+    # the side as a typed integer, not a literal: one compilation of frontal_node_on, not one per side
     if l0 <= l1 and l0 <= l2:
-        return frontal_node_on(ax, ay, bx, by, cx, cy, h, 0)
+        return frontal_node_on(ax, ay, bx, by, cx, cy, h, np.int64(0))
     if l1 <= l2:
-        return frontal_node_on(ax, ay, bx, by, cx, cy, h, 1)
-    return frontal_node_on(ax, ay, bx, by, cx, cy, h, 2)
+        return frontal_node_on(ax, ay, bx, by, cx, cy, h, np.int64(1))
+    return frontal_node_on(ax, ay, bx, by, cx, cy, h, np.int64(2))
 
 
 @jit
@@ -229,7 +230,7 @@ def try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, I
     # segment, and not on a boundary segment (a flat sliver can put its centres at infinity: rejected)
     if not (math.isfinite(xj) and math.isfinite(yj)):
         return OK, TRY_LOCATION
-    tc, code = walk(P, T, N, C, t, xj, yj, max(walk_limit, T.shape[0] + 16), True)
+    tc, code = walk(P, T, N, C, t, xj, yj, max(walk_limit, T.shape[0] + 16), np.bool_(True))
     if code == 2:
         return WALK_FAILED, TRY_LOCATION
     if code == 1:
@@ -358,7 +359,7 @@ def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ
             rho = 3
         else:
             if placement != 0:
-                base = -1
+                base = np.int64(-1)
                 if rc > 1.5 * dc / SQRT3:
                     # far too large and on the boundary: advance from the boundary segment itself
                     for i in range(3):
