@@ -260,3 +260,44 @@ def interp_pieces(x, xoff, xp, fp, poff, out):
                 else:
                     slope = (fp[j + 1, col] - fp[j, col]) / (xp[j + 1] - xp[j])
                     out[i, col] = slope * (v - xp[j]) + fp[j, col]
+
+
+@jit
+def place_pieces(s, h, off, n_min):
+    """:func:`delvor.cad.edges.place_nodes` for every edge ``[a, b)`` of ``off`` at once, with the same
+    operations: ``N(s)`` by the trapezoidal rule, ``max(n_min, ceil(N(L)))`` segments, the nodes at
+    ``np.linspace(0, N(L), n + 1)`` interpolated back (np.interp's rule), the ends exact. Returns the
+    offsets of each edge's nodes and their arc lengths."""
+    n_e = off.shape[0] - 1
+    cum = np.empty(s.shape[0])
+    start = np.zeros(n_e + 1, dtype=np.int64)
+    for k in range(n_e):
+        a = off[k]
+        cum[a] = 0.0
+        run = 0.0
+        for i in range(a + 1, off[k + 1]):
+            run = run + (0.5 * (1.0 / h[i] + 1.0 / h[i - 1])) * (s[i] - s[i - 1])
+            cum[i] = run
+        n = max(n_min[k], max(int(math.ceil(run * (1.0 - 1e-9))), 1))
+        start[k + 1] = start[k] + n + 1
+    out = np.empty(start[n_e])
+    for k in range(n_e):
+        a = off[k]
+        b = off[k + 1]
+        c = start[k]
+        n = start[k + 1] - c - 1
+        total = cum[b - 1]
+        step = total / n
+        j = a
+        for q in range(n + 1):
+            t = q * step if q < n else total
+            while j < b - 1 and cum[j + 1] <= t:
+                j += 1
+            if j == b - 1 or cum[j] == t:
+                out[c + q] = s[j]
+            else:
+                slope = (s[j + 1] - s[j]) / (cum[j + 1] - cum[j])
+                out[c + q] = slope * (t - cum[j]) + s[j]
+        out[c] = s[a]
+        out[c + n] = s[b - 1]
+    return start, out

@@ -138,10 +138,15 @@ class EdgeGeometry:
         if self.kind == "circle":
             u = np.interp(s, self.s, self.u)  # a circle's parameter is proportional to arc length
             return self.curve.points(u)
-        # general curves: exact arc length from the nearest grid point below
+        # general curves: exact arc length from the nearest grid point below, starting from the parameter
+        # interpolated on the grid
         j = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, len(self.s) - 1)
-        u = np.array([self.curve.parameter_at_length(si - self.s[k], self.u[k]) for si, k in zip(s, j)])
-        return self.curve.points(u)
+        guess = np.interp(s, self.s, self.u)
+        u = [
+            self.curve.parameter_at_length(si - self.s[k], self.u[k], ui)
+            for si, k, ui in zip(s.tolist(), j.tolist(), guess.tolist())
+        ]
+        return self.curve.points(np.array(u))
 
     def approx_points(self, s: np.ndarray) -> np.ndarray:
         """Points at arc lengths ``s`` interpolated along the grid (chords), for distance estimates."""
@@ -316,6 +321,7 @@ class EdgeSampling:
         _sizing.match_vertices(
             self.s, graded, self.off, v0, v1, self.length, closed, alpha, hmin, hv, self.sizes
         )
+        self._nodes = None  # placed again from these sizes when asked
         used = np.unique(np.concatenate([v0[v0 >= 0], v1[v1 >= 0]]))
         self.vertex_size = dict(zip(used.tolist(), hv[used].tolist()))
         return self.final
@@ -334,17 +340,40 @@ class EdgeSampling:
         return (int(merge[g.v0]) if g.v0 >= 0 else -1, int(merge[g.v1]) if g.v1 >= 0 else -1)
 
     def sample(self, e: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Nodes of edge ``e``: arc lengths (ends included), interior points (n - 1, 3), sizes at nodes."""
+        """Nodes of edge ``e``: arc lengths (ends included), interior points (n - 1, 3), sizes at nodes.
+
+        The first call places the nodes of every edge at once (:func:`place_nodes` on each, in one
+        compiled loop) from the sizes of the last :meth:`finish`."""
+        if getattr(self, "_nodes", None) is None:
+            self._place_all()
+        k = self.slot[e]
+        a, b = self._nodes[0][k], self._nodes[0][k + 1]
+        sk, hk = self._nodes[1][a:b], self._nodes[2][a:b]
         g = self.geoms[e]
-        s = self.grid[e]
-        h = self.final[e]
-        n_min = 1
-        if g.kind != "line":
-            n_min = max(2, int(math.ceil(g.turning / MAX_TURNING - 1e-9)))
-        if g.closed:
-            n_min = max(n_min, 3)
-        sk = place_nodes(s, h, n_min)
-        inner = g.points_at(sk[1:-1]) if len(sk) > 2 else np.empty((0, 3))
+        if g.kind == "line" or g.curve is None:
+            inner = self._nodes[3][a:b][1:-1]
+        else:
+            inner = g.points_at(sk[1:-1]) if len(sk) > 2 else np.empty((0, 3))
         if not np.all(np.isfinite(inner)):
             raise CADError(f"edge {e}: the curve gave non-finite points")
-        return sk, inner, np.interp(sk, s, h)
+        return sk, inner, hk
+
+    def _place_all(self) -> None:
+        n_min = np.ones(len(self.edges), dtype=np.int64)
+        for k, e in enumerate(self.edges):
+            g = self.geoms[e]
+            if g.kind != "line":
+                n_min[k] = max(2, int(math.ceil(g.turning / MAX_TURNING - 1e-9)))
+            if g.closed:
+                n_min[k] = max(n_min[k], 3)
+        start, sk = _sizing.place_pieces(self.s, self.sizes, self.off, n_min)
+        hk = np.empty((len(sk), 1))
+        _sizing.interp_pieces(sk, start, self.s, self.sizes.reshape(-1, 1), self.off, hk)
+        # points on the chords of the geometric grids (exact for lines; curves are evaluated in sample)
+        gs = np.concatenate([self.geoms[e].s for e in self.edges])
+        gxyz = np.concatenate([self.geoms[e].xyz for e in self.edges])
+        goff = np.zeros(len(self.edges) + 1, dtype=np.int64)
+        np.cumsum([len(self.geoms[e].s) for e in self.edges], out=goff[1:])
+        xyz = np.empty((len(sk), 3))
+        _sizing.interp_pieces(sk, start, gs, gxyz, goff, xyz)
+        self._nodes = (start, sk, hk[:, 0], xyz)

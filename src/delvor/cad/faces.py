@@ -263,11 +263,10 @@ def cross_face_limits(fl: FaceLoops, sampling, opts: SizingOptions, cache: dict)
     env = _sizing.cone_envelope(qxy[:, 0].copy(), qxy[:, 1].copy(), qh, opts.alpha)
     lim_all = np.maximum(env, opts.min_size)
     out = {}
-    for k, e in enumerate(edges):
+    lowered = np.logical_or.reduceat(lim_all < qh * (1.0 - 1e-3), start[:-1])
+    for k in np.flatnonzero(lowered):
         a, b = start[k], start[k + 1]
-        lim = lim_all[a:b]
-        if np.any(lim < qh[a:b] * (1.0 - 1e-3)):
-            out[e] = np.interp(sampling.grid[e], qs[a:b], lim)
+        out[edges[k]] = np.interp(sampling.grid[edges[k]], qs[a:b], lim_all[a:b])
     return out
 
 

@@ -393,9 +393,13 @@ class Curve:
         a = np.array(out, dtype=np.float64).reshape(-1, 9)
         return a[:, 0:3].copy(), a[:, 3:6].copy(), a[:, 6:9].copy()
 
-    def parameter_at_length(self, s: float, u_start: float) -> float:
-        """The parameter at arc length ``s`` from parameter ``u_start``."""
-        a = GCPnts_AbscissaPoint(self.TOL, self.adaptor, float(s), float(u_start))
+    def parameter_at_length(self, s: float, u_start: float, guess: float | None = None) -> float:
+        """The parameter at arc length ``s`` from parameter ``u_start`` (``guess``: a close first estimate,
+        which saves OCCT most of its iterations)."""
+        if guess is None:
+            a = GCPnts_AbscissaPoint(self.TOL, self.adaptor, float(s), float(u_start))
+        else:
+            a = GCPnts_AbscissaPoint(self.adaptor, float(s), float(u_start), float(guess), self.TOL)
         if not a.IsDone():  # pragma: no cover - OCCT gives up only on broken curves
             raise CADError("arc-length parametrisation failed")
         return float(a.Parameter())
