@@ -13,7 +13,7 @@ import delvor
 from delvor.kernel import topology as topo
 from delvor.kernel.checks import check_mesh, neighbors_from_triangles
 from delvor.kernel.insert import boundary_chain, boundary_triangulation, fan, remeshing_block
-from delvor.kernel.locate import insertion_order, walk
+from delvor.kernel.locate import hilbert_keys, insertion_order, spatial_renumber, walk
 from delvor.kernel.predicates import incircle
 from delvor.kernel.refine import frontal_node, prospective_node
 from delvor.kernel.state import Workspace
@@ -212,3 +212,28 @@ def test_random_polygons_with_holes_always_mesh_validly(case, h):
     check_mesh(m.points, m.triangles, m.neighbors, m.boundary, delaunay=True, area=dom.area,
                n_holes=len(loops) - 1, rtol=1e-9)
     assert np.array_equal(m.points[: len(dom.points)], dom.points)
+
+
+def test_spatial_renumbering_keeps_the_mesh_and_orders_nodes_along_the_hilbert_curve():
+    import sys
+
+    ref = sys.modules["delvor.refine"]
+    m = delvor.triangulate([[(0, 0), (1, 0), (1, 1), (0, 1)], [(0.3, 0.3), (0.3, 0.6), (0.6, 0.6), (0.6, 0.3)]], 0.05)
+    ws = ref._workspace(m.points, m.triangles, m.neighbors, m.node_size, background=False)
+    # dead slots after the live ones, as refinement leaves them
+    first, n, high = m.n_boundary_nodes, m.n_points, int(ws.cnt[1])
+    ws.T[high : high + 5] = -1
+    ws.cnt[1] = high + 5
+    before = {tuple(sorted(map(tuple, m.points[t].round(12)))) for t in m.triangles}
+    count = spatial_renumber(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, first, n, int(ws.cnt[1]), ws.cnt)
+    assert count == m.n_triangles and ws.cnt[1] == count and ws.cnt[2] == 0
+    T, N, P = ws.T[:count], ws.N[:count], ws.P[:n]
+    check_mesh(P, T, N, m.boundary, delaunay=True, area=m.area(), n_holes=1)
+    assert np.array_equal(np.sort(N.ravel() < 0), np.sort(m.neighbors.ravel() < 0))
+    after = {tuple(sorted(map(tuple, P[t].round(12)))) for t in T}
+    assert after == before, "the same elements, renumbered"
+    assert np.array_equal(P[:first], m.points[:first]), "the boundary nodes keep their numbers"
+    assert np.all(np.diff(hilbert_keys(np.ascontiguousarray(P[first:]), n - first)) >= 0)
+    assert np.all(np.diff(T.min(axis=1)) >= 0)
+    assert all(v in T[ws.VT[v]] for v in range(n))
+    assert np.array_equal(ws.H[:n][np.lexsort(P.T)], m.node_size[np.lexsort(m.points.T)])

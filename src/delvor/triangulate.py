@@ -26,7 +26,7 @@ from .errors import InvalidInput, KernelFailure, TooManyPoints
 from .kernel import topology as st
 from .kernel.constrain import lawson, recover_segments, remove_exterior
 from .kernel.insert import boundary_triangulation
-from .kernel.locate import insertion_order
+from .kernel.locate import insertion_order, spatial_renumber
 from .kernel.refine import RS_INSERTED, RS_REJECT_LOCATION, RS_REJECT_SHAPE, RS_REJECT_SPACING, RS_TESTED
 from .kernel.refine import refine as _refine
 from .kernel.refine import seed_queue
@@ -220,6 +220,8 @@ def triangulate(
             if repair:
                 seed_queue(ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]))
             _run_refine(ws, field, params, max_points, node_bound)
+        # the nodes and elements in space-filling-curve order, for the sweeps that follow
+        spatial_renumber(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, nb + 4, int(ws.cnt[0]), int(ws.cnt[1]), ws.cnt)
         timings["refine"] = time.perf_counter() - t0
         if debug:
             _check(ws, dom, delaunay=True, stage="refinement")

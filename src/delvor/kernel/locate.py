@@ -113,3 +113,68 @@ def insertion_order(points: np.ndarray, seed: int = 0) -> np.ndarray:
         order.append(chunk[np.argsort(keys[chunk], kind="stable")])
         lo = hi
     return np.concatenate(order) if order else perm
+
+
+@jit
+def spatial_renumber(P, T, N, C, VT, H, first, n_points, high, cnt):
+    """Renumber nodes ``first`` .. ``n_points - 1`` along a Hilbert curve and the live elements by their
+    smallest new corner, in place: neighbouring nodes and elements end up near each other in memory,
+    which is what the sweeps after refinement (smoothing, flips, compaction) need at a million elements.
+
+    Dead slots are dropped (the elements become 0 .. m - 1, the free stack empty); NEXT, VT and the
+    constraint flags follow. Returns the number of live elements.
+
+    Not in the paper: element numbers there only order the refinement sweep, which is over here.
+    """
+    m_nodes = n_points - first
+    new_of = np.arange(n_points)
+    if m_nodes > 1:
+        keys = hilbert_keys(P[first:n_points], m_nodes)
+        order = np.argsort(keys, kind="mergesort")
+        Pc = P[first:n_points].copy()
+        Hc = H[first:n_points].copy()
+        for k in range(m_nodes):
+            old = first + order[k]
+            new_of[old] = first + k
+            P[first + k, 0] = Pc[order[k], 0]
+            P[first + k, 1] = Pc[order[k], 1]
+            H[first + k] = Hc[order[k]]
+    # elements: a counting sort on the smallest new corner keeps them in node order
+    start = np.zeros(n_points + 1, dtype=np.int64)
+    for t in range(high):
+        if T[t, 0] >= 0:
+            key = min(new_of[T[t, 0]], min(new_of[T[t, 1]], new_of[T[t, 2]]))
+            start[key + 1] += 1
+    for v in range(n_points):
+        start[v + 1] += start[v]
+    m = start[n_points]
+    new_t = np.full(high, -1, dtype=np.int64)
+    for t in range(high):
+        if T[t, 0] >= 0:
+            key = min(new_of[T[t, 0]], min(new_of[T[t, 1]], new_of[T[t, 2]]))
+            new_t[t] = start[key]
+            start[key] += 1
+    Tc = T[:high].copy()
+    Nc = N[:high].copy()
+    Cc = C[:high].copy()
+    for t in range(high):
+        j = new_t[t]
+        if j < 0:
+            continue
+        for i in range(3):
+            T[j, i] = new_of[Tc[t, i]]
+            u = Nc[t, i]
+            N[j, i] = new_t[u] if u >= 0 else -1
+            C[j, i] = Cc[t, i]
+    for j in range(m, high):
+        for i in range(3):
+            T[j, i] = -1
+            N[j, i] = -1
+            C[j, i] = 0
+    for j in range(m):
+        for i in range(3):
+            VT[T[j, i]] = j
+    cnt[1] = m  # high-water mark
+    cnt[2] = 0  # free stack
+    cnt[4] = m  # live elements
+    return m
