@@ -1,0 +1,47 @@
+"""Start-up: ``import delvor`` compiles and loads no kernel, and a fresh process meshing a square with the
+numba cache warm compiles nothing and loads only the kernels ``triangulate`` uses.
+
+Each check runs in a fresh subprocess with this process's environment (so the same ``NUMBA_CACHE_DIR``)
+and counts numba's dispatchers (:func:`delvor._diagnostics.kernel_dispatchers`). No time is asserted:
+start-up times are measured by ``benchmarks/bench_startup.py``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+CHILD = r"""
+import json, sys
+import delvor
+if sys.argv[1] == "mesh":
+    delvor.triangulate([[(0, 0), (1, 0), (1, 1), (0, 1)]], size=0.1)
+from delvor._diagnostics import kernel_dispatchers
+print(json.dumps(kernel_dispatchers()))
+"""
+
+
+def _kernels(mode: str) -> dict:
+    proc = subprocess.run([sys.executable, "-c", CHILD, mode], capture_output=True, text=True, timeout=900,
+                          env=dict(os.environ))
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def test_import_compiles_and_loads_no_kernel():
+    assert _kernels("import") == {}
+
+
+def test_warm_square_compiles_nothing_and_loads_only_its_kernels():
+    _kernels("mesh")  # fills the cache when no earlier process has
+    kernels = _kernels("mesh")
+    assert kernels, "no kernel loaded"
+    compiled = sorted(k for k, (_, hits, misses) in kernels.items() if misses)
+    assert compiled == [], f"compiled with the cache warm: {compiled}"
+    # the entry points triangulate calls, loaded once each; nothing from the checker, refine or the CAD layer
+    assert {k: n for k, (n, _, _) in kernels.items() if n != 1} == {}
+    unused = sorted(k for k in kernels if k.startswith(("kernel.checks.", "kernel.adapt.", "cad.")))
+    assert unused == [], f"kernels triangulate does not use: {unused}"
+    assert {"kernel.insert.boundary_triangulation", "kernel.refine.refine", "kernel.smooth.smooth_pass"} <= set(kernels)
