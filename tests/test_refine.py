@@ -126,3 +126,23 @@ def test_a_jump_in_a_callable_size_is_reached_through_a_graded_band():
     assert graded.quality().min_angle > 30.0
     abrupt = delvor.refine(m, small, gradation=0)
     assert abrupt.quality().min_angle < graded.quality().min_angle
+
+
+def test_a_boundary_segment_encroached_by_new_nodes_is_split():
+    import sys
+
+    ref = sys.modules["delvor.refine"]
+    m = delvor.triangulate([square(0.25)], 0.25)
+    near_the_bottom = lambda x, y: np.where(np.hypot(x - 0.5, y - 0.2) < 0.12, 0.03, 0.25)
+    r = delvor.refine(m, near_the_bottom)
+    _valid(r, 1.0)
+    assert r.quality().min_angle > 30.0
+    # the same without the encroachment rule: a flat element stays on the bottom side
+    saved = ref._encroached_sides
+    try:
+        ref._encroached_sides = lambda *a: np.empty((0, 2), dtype=np.int64)
+        without = delvor.refine(m, near_the_bottom)
+    finally:
+        ref._encroached_sides = saved
+    assert without.quality().min_angle < 27.0
+    assert len(r.boundary) > len(without.boundary)

@@ -206,7 +206,7 @@ def _refine_2d(mesh: Mesh2D, node_size, field, *, min_angle, split_boundary, smo
     if split_boundary:
         _split_boundary(ws, field, mesh.boundary, max_points)
     _refine_workspace(ws, field, n_old, _made_for(mesh), min_angle=min_angle, smooth=smooth,
-                      max_points=max_points)
+                      max_points=max_points, split_encroached=4 if split_boundary else 0)
     return _mesh_from_workspace(ws, mesh)
 
 
@@ -219,7 +219,7 @@ def _made_for(mesh: Mesh2D) -> np.ndarray:
 
 
 def _refine_workspace(ws: Workspace, field, n_old: int, made_for: np.ndarray, *, min_angle, smooth,
-                      max_points) -> None:
+                      max_points, split_encroached: int = 0) -> None:
     """The refinement sweep, the shape repair and the smoothing of the new nodes, in place.
 
     ``made_for``: the size each of the ``n_old`` old nodes was made for; an element whose new size is
@@ -241,6 +241,22 @@ def _refine_workspace(ws: Workspace, field, n_old: int, made_for: np.ndarray, *,
     params[1] = sin2
     params[8] = 1.0
     _run_refine(ws, field, params, max_points, max_points)
+    for _ in range(split_encroached):
+        # a bad element whose circumcentre lies beyond its boundary side cannot be repaired inside: split
+        # the side (Ruppert's encroachment rule), then repair the new elements again
+        sides = _encroached_sides(ws, field, h_old, n_old, sin2)
+        if len(sides) == 0:
+            break
+        for a, b in sides.tolist():
+            mid = 0.5 * (ws.P[a] + ws.P[b])
+            h = 0.5 * (ws.H[a] + ws.H[b]) if field.implicit else float(field.at(mid[None])[0])
+            status, _ = _split_side(ws, a, b, mid[0], mid[1], h)
+            if status != st.OK and _ != -2:
+                raise KernelFailure(f"splitting boundary segment {a}-{b} failed (status {status})")
+        ws.INQ[:] = 0
+        refine_candidates(ws.P, ws.T, ws.H, h_old, int(ws.cnt[1]), n_old, field.G, field.GP, ws.Q, ws.INQ,
+                          ws.qs, False)
+        _run_refine(ws, field, params, max_points, max_points)
     if smooth and ws.cnt[0] > n_old:
         ring = np.empty(256, dtype=np.int64)
         TG = np.zeros(ws.T.shape[0])
@@ -253,6 +269,39 @@ def _refine_workspace(ws: Workspace, field, n_old: int, made_for: np.ndarray, *,
             _lawson(ws, min(n_stack, ws.STK.shape[0]))
             if moved == 0:
                 break
+
+
+def _encroached_sides(ws: Workspace, field, h_old, n_old: int, sin2: float) -> np.ndarray:
+    """Boundary sides (a, b) of the bad new elements whose angle opposite the side is obtuse (their
+    circumcentre lies outside, beyond the side), when the side is longer than half the size there."""
+    count = refine_candidates(ws.P, ws.T, ws.H, h_old, int(ws.cnt[1]), n_old, field.G, field.GP, ws.Q, ws.INQ,
+                              ws.qs, False)
+    ws.INQ[ws.Q[:count]] = 0
+    ws.qs[:] = 0
+    elems = ws.Q[:count].copy()
+    out = []
+    for i in range(3):
+        on_bnd = elems[ws.N[elems, i] < 0]
+        if len(on_bnd) == 0:
+            continue
+        a, b, c = ws.T[on_bnd, i], ws.T[on_bnd, (i + 1) % 3], ws.T[on_bnd, (i + 2) % 3]
+        pa, pb, pc = ws.P[a], ws.P[b], ws.P[c]
+        ab, ac, bc = pb - pa, pc - pa, pc - pb
+        l_ab = np.einsum("ij,ij->i", ab, ab)
+        l_ac = np.einsum("ij,ij->i", ac, ac)
+        l_bc = np.einsum("ij,ij->i", bc, bc)
+        cross = ab[:, 0] * ac[:, 1] - ab[:, 1] * ac[:, 0]
+        # sin^2 of the smallest angle: 4 A^2 / (product of the two sides at its corner)
+        smallest = np.minimum(np.minimum(cross**2 / (l_ab * l_ac), cross**2 / (l_ab * l_bc)), cross**2 / (l_ac * l_bc))
+        obtuse = l_ab > l_ac + l_bc  # the angle at c, opposite a -> b
+        mid = 0.5 * (pa + pb)
+        h = 0.5 * (ws.H[a] + ws.H[b]) if field.implicit else field.at(mid)
+        pick = (smallest < sin2) & obtuse & (l_ab > 0.25 * h * h)
+        out.append(np.stack([a[pick], b[pick]], axis=1))
+    if not out:
+        return np.empty((0, 2), dtype=np.int64)
+    sides = np.concatenate(out)
+    return np.unique(sides, axis=0) if len(sides) else sides
 
 
 def _mesh_from_workspace(ws: Workspace, mesh: Mesh2D) -> Mesh2D:
