@@ -220,65 +220,96 @@ def _made_for(mesh: Mesh2D) -> np.ndarray:
 
 def _refine_workspace(ws: Workspace, field, n_old: int, made_for: np.ndarray, *, min_angle, smooth,
                       max_points, split_encroached: int = 0) -> None:
-    """The refinement sweep, the shape repair and the smoothing of the new nodes, in place.
-
-    ``made_for``: the size each of the ``n_old`` old nodes was made for; an element whose new size is
-    not below it is not tested again (see ``kernel.adapt.refine_candidates``)."""
-    from .triangulate import _lawson, _run_refine
-
-    h_old = np.full(ws.P.shape[0], np.inf)
-    h_old[:n_old] = made_for
-    high = int(ws.cnt[1])
-    ws.INQ[:] = 0
-    refine_candidates(ws.P, ws.T, ws.H, h_old, high, n_old, field.G, field.GP, ws.Q, ws.INQ, ws.qs, True)
-    sin2 = math.sin(math.radians(min_angle)) ** 2
-    params = np.array([1.0, 0.0, 5, max_points, ws.T.shape[0] + 16, 2**-0.5, 2, 0.5, 0.0])
-    _run_refine(ws, field, params, max_points, max_points)
-    # shape repair only among the new elements
-    ws.INQ[:] = 0
-    refine_candidates(ws.P, ws.T, ws.H, h_old, int(ws.cnt[1]), n_old, field.G, field.GP, ws.Q, ws.INQ, ws.qs,
-                      False)
-    params[1] = sin2
-    params[8] = 1.0
-    _run_refine(ws, field, params, max_points, max_points)
+    """The refinement sweep, the shape repair (with encroached boundary sides split, up to
+    ``split_encroached`` rounds) and the smoothing of the new nodes, in place."""
+    run = _Refinement(ws, field, n_old, made_for, min_angle, max_points)
+    run.sweep()
     for _ in range(split_encroached):
-        # a bad element whose circumcentre lies beyond its boundary side cannot be repaired inside: split
-        # the side (Ruppert's encroachment rule), then repair the new elements again
-        sides = _encroached_sides(ws, field, h_old, n_old, sin2)
+        sides = run.encroached()
         if len(sides) == 0:
             break
         for a, b in sides.tolist():
             mid = 0.5 * (ws.P[a] + ws.P[b])
-            h = 0.5 * (ws.H[a] + ws.H[b]) if field.implicit else float(field.at(mid[None])[0])
-            status, _ = _split_side(ws, a, b, mid[0], mid[1], h)
-            if status != st.OK and _ != -2:
+            status, v = _split_side(ws, a, b, mid[0], mid[1], run.size_at(a, b, mid))
+            if status != st.OK and v != -2:
                 raise KernelFailure(f"splitting boundary segment {a}-{b} failed (status {status})")
+        run.repair()
+    if smooth:
+        run.smooth()
+
+
+class _Refinement:
+    """The phases of refining one workspace: the sweep for the new size, the shape repair of the new
+    elements, the encroached boundary sides (Ruppert's rule: a bad element whose circumcentre lies beyond
+    its boundary side cannot be repaired inside, the side is split instead), the smoothing."""
+
+    def __init__(self, ws: Workspace, field, n_old: int, made_for: np.ndarray, min_angle: float,
+                 max_points: int):
+        self.ws, self.field, self.n_old, self.max_points = ws, field, n_old, max_points
+        self.h_old = np.full(ws.P.shape[0], np.inf)
+        self.h_old[:n_old] = made_for
+        self.sin2 = math.sin(math.radians(min_angle)) ** 2
+        self.params = np.array([1.0, 0.0, 5, max_points, ws.T.shape[0] + 16, 2**-0.5, 2, 0.5, 0.0])
+
+    def _queue(self, sizes: bool) -> int:
+        ws = self.ws
+        if self.h_old.shape[0] < ws.P.shape[0]:
+            self.h_old = np.concatenate([self.h_old, np.full(ws.P.shape[0] - self.h_old.shape[0], np.inf)])
         ws.INQ[:] = 0
-        refine_candidates(ws.P, ws.T, ws.H, h_old, int(ws.cnt[1]), n_old, field.G, field.GP, ws.Q, ws.INQ,
-                          ws.qs, False)
-        _run_refine(ws, field, params, max_points, max_points)
-    if smooth and ws.cnt[0] > n_old:
+        return int(refine_candidates(ws.P, ws.T, ws.H, self.h_old, int(ws.cnt[1]), self.n_old, self.field.G,
+                                     self.field.GP, ws.Q, ws.INQ, ws.qs, sizes))
+
+    def sweep(self) -> None:
+        """Elements too large for the new size (and those touching new nodes), then the shape repair."""
+        from .triangulate import _run_refine
+
+        self._queue(True)
+        self.params[1], self.params[8] = 0.0, 0.0
+        _run_refine(self.ws, self.field, self.params, self.max_points, self.max_points)
+        self.repair()
+
+    def repair(self) -> None:
+        """The shape repair sweep over the elements touching a new node."""
+        from .triangulate import _run_refine
+
+        self._queue(False)
+        self.params[1], self.params[8] = self.sin2, 1.0
+        _run_refine(self.ws, self.field, self.params, self.max_points, self.max_points)
+
+    def size_at(self, a: int, b: int, mid: np.ndarray) -> float:
+        ws = self.ws
+        return 0.5 * (ws.H[a] + ws.H[b]) if self.field.implicit else float(self.field.at(mid[None])[0])
+
+    def encroached(self) -> np.ndarray:
+        count = self._queue(False)
+        ws = self.ws
+        ws.INQ[ws.Q[:count]] = 0
+        ws.qs[:] = 0
+        return _encroached_sides(ws, self.field, ws.Q[:count].copy(), self.sin2)
+
+    def smooth(self) -> None:
+        """Eqs. (9)-(10) over the new nodes, each pass followed by Delaunay flips around the moved ones."""
+        from .triangulate import _lawson
+
+        ws, n_old = self.ws, self.n_old
+        if ws.cnt[0] <= n_old:
+            return
         ring = np.empty(256, dtype=np.int64)
         TG = np.zeros(ws.T.shape[0])
         TS = np.zeros(ws.T.shape[0])
         g, s = np.empty(256), np.empty(256)
         for _ in range(4):
             cache_star_shapes(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), ring, 256, TG, TS)
-            _, moved, _, n_stack = smooth_pass(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), 0.7, sin2, ring,
-                                               256, ws.STK, TG, TS, g, s)
+            _, moved, _, n_stack = smooth_pass(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), 0.7, self.sin2,
+                                               ring, 256, ws.STK, TG, TS, g, s)
             _lawson(ws, min(n_stack, ws.STK.shape[0]))
             if moved == 0:
                 break
 
 
-def _encroached_sides(ws: Workspace, field, h_old, n_old: int, sin2: float) -> np.ndarray:
-    """Boundary sides (a, b) of the bad new elements whose angle opposite the side is obtuse (their
-    circumcentre lies outside, beyond the side), when the side is longer than half the size there."""
-    count = refine_candidates(ws.P, ws.T, ws.H, h_old, int(ws.cnt[1]), n_old, field.G, field.GP, ws.Q, ws.INQ,
-                              ws.qs, False)
-    ws.INQ[ws.Q[:count]] = 0
-    ws.qs[:] = 0
-    elems = ws.Q[:count].copy()
+def _encroached_sides(ws: Workspace, field, elems: np.ndarray, sin2: float) -> np.ndarray:
+    """Boundary sides (a, b) of the bad elements among ``elems`` whose angle opposite the side is obtuse
+    (their circumcentre lies outside, beyond the side), when the side is longer than half the size there."""
     out = []
     for i in range(3):
         on_bnd = elems[ws.N[elems, i] < 0]
@@ -354,40 +385,47 @@ def _refine_surface(sm: SurfaceMesh, size, *, min_angle, split_boundary, smooth,
                                 _workspace(m2.points, m2.triangles, m2.neighbors, node_size))
     points = [np.asarray(sm.points)]
     sizes = [np.minimum(np.asarray(sm.node_size), global_h) if sm.node_size.shape == global_h.shape else global_h]
-    n_global = sm.n_points
     info = dict(sm.info)
     edge_nodes = dict(info.get("edge_nodes", {}))
     warnings = list(info.get("warnings", []))
-    if split_boundary and edge_nodes:
-        splitter = _EdgeSplitter(sm, faces, global_h, max_points)
-        edge_nodes, new_pts, new_h, unsplit = splitter.run()
+    splitter = _EdgeSplitter(sm, faces, global_h, max_points) if split_boundary and edge_nodes else None
+    if splitter is not None:
+        splitter.run()
+    runs = {fid: _Refinement(fs.ws, fs.field, fs.mesh.n_points, _made_for(fs.mesh), min_angle, max_points)
+            for fid, fs in faces.items()}
+    for run in runs.values():
+        run.sweep()
+    if smooth:
+        for run in runs.values():
+            run.smooth()
+    n_global = sm.n_points
+    if splitter is not None:
+        edge_nodes, edge_s, new_pts, new_h, unsplit = splitter.result()
         points.append(new_pts)
         sizes.append(new_h)
         n_global += len(new_pts)
-        info["edge_nodes"], info["edge_s"] = edge_nodes, splitter.edge_s
+        info["edge_nodes"], info["edge_s"] = edge_nodes, edge_s
         if unsplit:
-            warnings.append(f"refine: {len(unsplit)} CAD edge segments were left unsplit (no valid split on the "
-                            f"curve), on edges {sorted(unsplit)[:10]}")
+            warnings.append(f"refine: {len(unsplit)} CAD edges keep segments longer than the new size asks "
+                            f"(no valid split on the curve): edges {sorted(unsplit)[:10]}")
     tris, fids = [], []
     face_meshes, face_nodes = {}, {}
     for fid, fs in faces.items():
-        ws, m2 = fs.ws, fs.mesh
-        n_old = m2.n_points
-        n_split = int(ws.cnt[0]) - n_old  # the nodes put on CAD edges, in local order
-        _refine_workspace(ws, fs.field, n_old, _made_for(m2), min_angle=min_angle, smooth=smooth,
-                          max_points=max_points)
-        r = _mesh_from_workspace(ws, m2)
+        r = _mesh_from_workspace(fs.ws, fs.mesh)
+        l2g = np.full(r.n_points, -1, dtype=np.int64)
+        l2g[: fs.mesh.n_points] = fs.gids
+        for k, g in fs.global_of.items():
+            l2g[k] = g
+        inner = np.flatnonzero(l2g < 0)
+        l2g[inner] = n_global + np.arange(len(inner))
+        n_global += len(inner)
         origin, xd, yd = (np.asarray(v, dtype=np.float64) for v in fs.frame[:3])
-        interior = r.points[n_old + n_split:]
-        new_ids = n_global + np.arange(len(interior))
-        n_global += len(interior)
-        all_ids = np.concatenate([fs.gids, np.asarray(fs.split_ids, dtype=np.int64), new_ids])
-        points.append(origin + interior[:, :1] * xd + interior[:, 1:2] * yd)
-        sizes.append(r.node_size[n_old + n_split:])
-        tris.append(all_ids[r.triangles])
+        points.append(origin + r.points[inner, :1] * xd + r.points[inner, 1:2] * yd)
+        sizes.append(r.node_size[inner])
+        tris.append(l2g[r.triangles])
         fids.append(np.full(r.n_triangles, fid, dtype=np.int64))
         face_meshes[fid] = r
-        face_nodes[fid] = all_ids
+        face_nodes[fid] = l2g
     seg = [np.stack([v[:-1], v[1:]], axis=1) for _, v in sorted(edge_nodes.items())]
     eid = [np.full(len(v) - 1, e, dtype=np.int64) for e, v in sorted(edge_nodes.items())]
     edges = np.concatenate(seg).astype(np.int64) if seg else np.asarray(sm.edges)
@@ -419,14 +457,14 @@ def _surface_node_sizes(sm: SurfaceMesh, size) -> np.ndarray:
 
 
 class _FaceState:
-    """One face being refined: its mesh, global ids, frame, size field, workspace and the global ids of the
-    nodes put on its CAD edges (local ids n_points, n_points + 1, ... in that order)."""
+    """One face being refined: its mesh, global ids, frame, size field, workspace, and the two ways between
+    global and local ids of the nodes on its CAD edges (the boundary nodes, old and new)."""
 
     def __init__(self, mesh, gids, frame, field, ws):
         self.mesh, self.gids, self.frame, self.field, self.ws = mesh, gids, frame, field, ws
         nb = mesh.n_boundary_nodes
         self.local = {int(g): k for k, g in enumerate(gids[:nb])}  # CAD edge nodes are the boundary nodes
-        self.split_ids: list[int] = []
+        self.global_of: dict[int, int] = {}  # local id -> global id of the nodes put on CAD edges
 
     def to_2d(self, p):
         origin, xd, yd = (np.asarray(v, dtype=np.float64) for v in self.frame[:3])
@@ -464,6 +502,8 @@ class _EdgeSplitter:
         self.new_pts: list[np.ndarray] = []
         self.new_h: list[float] = []
         self.curves: dict = {}
+        self.stuck: set[tuple[int, int]] = set()  # segments whose split would invert an element
+        self.unsplit: set[int] = set()  # edges with a segment too long that could not be split
 
     def _xyz(self, g: int) -> np.ndarray:
         n = len(self.points)
@@ -493,24 +533,27 @@ class _EdgeSplitter:
         u = curve.parameter_at_length(s, curve.u0)
         return curve.points(np.array([u]))[0]
 
-    def run(self):
-        unsplit: set[int] = set()
-        stuck: set[tuple[int, int]] = set()
+    def run(self) -> None:
+        """Split until no segment of a meshed face's CAD edge is longer than sqrt(2) times its size."""
         for _ in range(64):
             changed = False
             for e in sorted(self.edge_nodes):
                 faces = self.edge_faces.get(e)
                 if not faces or e not in self.edge_s:
                     continue
-                changed |= self._split_edge(e, faces, stuck, unsplit)
+                changed |= self._split_edge(e, faces, self.stuck, self.unsplit)
             if not changed:
                 break
+
+    def result(self):
+        """(edge id -> node ids, edge id -> arc lengths, new points (k, 3), their sizes, edges left unsplit)."""
         new_pts = np.array(self.new_pts, dtype=np.float64).reshape(-1, 3)
         edge_nodes = {e: np.asarray(v, dtype=np.int64) for e, v in self.edge_nodes.items()}
-        self.edge_s = {e: np.asarray(v, dtype=np.float64) for e, v in self.edge_s.items()}
-        return edge_nodes, new_pts, np.asarray(self.new_h, dtype=np.float64), unsplit
+        edge_s = {e: np.asarray(v, dtype=np.float64) for e, v in self.edge_s.items()}
+        return edge_nodes, edge_s, new_pts, np.asarray(self.new_h, dtype=np.float64), self.unsplit
 
     def _split_edge(self, e: int, faces: list, stuck: set, unsplit: set) -> bool:
+        """One pass along edge ``e``: split its segments that are too long."""
         nodes, s = self.edge_nodes[e], self.edge_s[e]
         out_n, out_s = [nodes[0]], [s[0]]
         changed = False
@@ -555,7 +598,7 @@ class _EdgeSplitter:
             if status != st.OK:  # pragma: no cover - the check above made the same split
                 raise KernelFailure(f"splitting the segment {a}-{b} failed after its check (status {status})")
             fs.local[g] = local
-            fs.split_ids.append(g)
+            fs.global_of[local] = g
         self.new_pts.append(np.asarray(p, dtype=np.float64))
         self.new_h.append(h)
         return g
