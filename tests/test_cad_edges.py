@@ -180,3 +180,17 @@ def test_flat_edge_loops_match_the_numpy_expressions():
         ]
     )
     assert np.array_equal(got, ref)
+
+
+def test_cone_field_is_sampled_at_the_resolution_of_its_smallest_size():
+    from delvor.sizing import make_size_field
+
+    b = np.array([[0.0, 0], [10, 0], [10, 5], [0, 5]])
+    f = ConeField(b, np.full(4, 1.0), 2.0, 0.2, 0.1)
+    assert f.grid_cells == math.ceil(10 / (ConeField.GRID_STEP * 1.0))
+    sf = make_size_field(f, (0.0, 0.0, 10.0, 5.0))
+    assert sf.G.shape == (f.grid_cells // 2 + 1, f.grid_cells)
+    # a plain callable keeps the 256-point grid; the kernel never samples more finely than that
+    assert make_size_field(lambda x, y: f(x, y), (0.0, 0.0, 10.0, 5.0)).G.shape == (129, 256)
+    fine = ConeField(b, np.full(4, 1e-3), 2.0, 0.2, 1e-3)
+    assert make_size_field(fine, (0.0, 0.0, 10.0, 5.0)).G.shape == (129, 256)

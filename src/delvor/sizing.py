@@ -3,6 +3,11 @@
 The kernel sees every explicit size field as a background grid of target edge lengths (bilinear
 interpolation; a uniform size is a 1 x 1 grid). ``None`` selects the implicit spacing function of
 eqs. (5)-(6): node spacings from the boundary triangulation, interpolated with area coordinates.
+
+A callable is sampled on a grid of 256 points along the longer side of the domain's box. A callable that
+knows how finely it varies may say so with an integer attribute ``grid_cells`` (the grid points it needs
+along the longer side; at most 256 are used): the CAD face size field does
+(:class:`delvor.cad._field.ConeField`), so a small face is not sampled at 256 x 256 points.
 """
 
 from __future__ import annotations
@@ -16,7 +21,7 @@ from .errors import InvalidSize
 
 __all__ = ["SizeField", "make_size_field"]
 
-_GRID_MAX = 256  # cells along the longer side of the bounding box for a callable size
+_GRID_MAX = 256  # grid points along the longer side of the bounding box for a callable size
 
 
 @dataclass(frozen=True)
@@ -48,11 +53,24 @@ class SizeField:
         return 2.0 * area * inv / math.sqrt(3.0)
 
 
-def _check_positive(values: np.ndarray, what: str, at: np.ndarray | None = None) -> None:
+def _grid_cells(size) -> int:
+    """Grid points along the longer side for a callable: its ``grid_cells`` (at most 256) if it has one, else
+    256."""
+    cells = getattr(size, "grid_cells", None)
+    if isinstance(cells, (int, np.integer)) and not isinstance(cells, (bool, np.bool_)) and cells >= 1:
+        return min(_GRID_MAX, int(cells))
+    return _GRID_MAX
+
+
+def _check_positive(values: np.ndarray, what: str, at: tuple | None = None) -> None:
+    """Raise InvalidSize at the first value that is not a positive finite number (``at``: the x and y
+    arrays of the points, named in the message)."""
+    if values.size and float(values.min()) > 0 and float(values.max()) < math.inf:
+        return  # the common case: two reductions, no mask
     bad = ~(np.isfinite(values) & (values > 0))
     if bad.any():
         k = int(np.flatnonzero(bad)[0])
-        where = f" at ({at[k, 0]:.6g}, {at[k, 1]:.6g})" if at is not None else ""
+        where = f" at ({at[0][k]:.6g}, {at[1][k]:.6g})" if at is not None else ""
         raise InvalidSize(f"{what} must be a positive finite number, got {float(values.ravel()[k])!r}{where}")
 
 
@@ -63,8 +81,9 @@ def make_size_field(size, bbox) -> SizeField:
     if callable(size):
         xmin, ymin, xmax, ymax = bbox
         span = max(xmax - xmin, ymax - ymin)
-        nx = max(2, min(_GRID_MAX, int(math.ceil(_GRID_MAX * (xmax - xmin) / span)) + 1))
-        ny = max(2, min(_GRID_MAX, int(math.ceil(_GRID_MAX * (ymax - ymin) / span)) + 1))
+        cells = _grid_cells(size)
+        nx = max(2, min(cells, int(math.ceil(cells * (xmax - xmin) / span)) + 1))
+        ny = max(2, min(cells, int(math.ceil(cells * (ymax - ymin) / span)) + 1))
         xs = np.linspace(xmin, xmax, nx)
         ys = np.linspace(ymin, ymax, ny)
         X, Y = np.meshgrid(xs, ys)
@@ -76,7 +95,7 @@ def make_size_field(size, bbox) -> SizeField:
             values = np.full(X.size, float(values))
         if values.shape != (X.size,):
             raise InvalidSize(f"the size callable must return one value per point, got shape {values.shape}")
-        _check_positive(values, "the size callable's value", np.c_[X.ravel(), Y.ravel()])
+        _check_positive(values, "the size callable's value", (X.ravel(), Y.ravel()))
         GP = np.array([xmin, ymin, (xmax - xmin) / (nx - 1), (ymax - ymin) / (ny - 1)])
         return SizeField(np.ascontiguousarray(values.reshape(ny, nx)), GP, "callable")
     if isinstance(size, (bool, np.bool_)):

@@ -117,7 +117,14 @@ class ConeField:
 
     Only boundary nodes with ``h_i < h_face`` take part (the others never give the minimum). The
     background grid has about ``resolution`` cells along the longer side of the boundary's box.
+
+    ``grid_cells`` is the resolution :func:`delvor.sizing.make_size_field` samples the field at for the
+    kernel: the longer side of the box in steps of ``GRID_STEP`` times the smallest size the field takes
+    (the kernel caps it at 256 points), so that a small face is sampled as finely as its sizes need.
     """
+
+    #: the kernel's grid step as a fraction of the field's smallest size
+    GRID_STEP = 0.25
 
     def __init__(self, bxy, bh, h_face: float, alpha: float, h_min: float, resolution: int = 512) -> None:
         bxy = np.asarray(bxy, dtype=np.float64)
@@ -141,6 +148,8 @@ class ConeField:
         self.nx = int(math.ceil((hi[0] - lo[0]) / step)) + 3
         self.ny = int(math.ceil((hi[1] - lo[1]) / step)) + 3
         self.dx = self.dy = step
+        smallest = max(self.h_min, min(self.h_face, float(self.bh.min()) if len(self.bh) else self.h_face))
+        self.grid_cells = max(1, int(math.ceil(span / (self.GRID_STEP * smallest)))) if smallest > 0 else 256
         if len(self.bh):
             self.lab = _propagate(
                 self.bx,
