@@ -9,6 +9,7 @@ Modules (dependencies point downwards)::
     faces.py      a planar face's loops in its own frame, local feature size, the call into triangulate
     edges.py      graded sampling of each edge once (size function, grading, vertex matching)
     occ.py        the OCP shim: shape maps, downcasts, frames, curves, file reading
+    refine.py     delvor.refine of a SurfaceMesh: CAD edges split on their curves, then each face in 2D
     build123d.py, cadquery.py   library objects <-> OCP shapes (each imported only for its own objects)
 """
 
