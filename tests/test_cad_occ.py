@@ -506,6 +506,20 @@ def test_kernel_options_are_passed_on():
         delvor.mesh(shape, 0.05, max_points=200)
 
 
+def test_the_box_bound_on_face_areas_holds_and_a_large_size_needs_no_face_area():
+    from delvor.cad import assemble
+
+    shape = box(0, 0, 0, 10, 20, 30)
+    maps = occ.ShapeMaps(shape)
+    bound = assemble._largest_section(shape)
+    assert bound >= max(assemble._face_area(f) for f in maps.faces)
+    assert bound == pytest.approx(math.sqrt(200.0**2 + 600.0**2 + 300.0**2), rel=1e-6)
+    # within the bound the faces' areas are never asked for; beyond it they decide
+    assemble._check_node_estimate(maps, list(range(6)), {}, 2.0, 10_000)
+    with pytest.raises(delvor.TooManyPoints, match="face"):
+        assemble._check_node_estimate(maps, list(range(6)), {}, 0.5, 10_000)
+
+
 def test_surface_mesh_is_immutable(block_mesh):
     _, sm = block_mesh
     with pytest.raises(ValueError):

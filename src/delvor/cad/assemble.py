@@ -587,6 +587,12 @@ def _check_node_estimate(
         limit = _kernel_max_points() if max_points is None else float(max_points)
     except (TypeError, ValueError):
         return  # the kernel reports a bad max_points itself
+    # first a bound from the shape's box alone (a plane section of a box of sides a, b, c has an area of at
+    # most sqrt(a^2 b^2 + b^2 c^2 + c^2 a^2), its projections being within the box's faces): when even that
+    # fits, the faces' areas (OCCT's surface integrals, a few milliseconds) are not needed
+    h_low = min(face_h.get(f, size) for f in planar)
+    if len(planar) * _equilateral_nodes(_largest_section(maps.shape), h_low) <= limit:
+        return
     total = 0.0
     worst, worst_n = -1, 0.0
     for f in planar:
@@ -600,6 +606,22 @@ def _check_node_estimate(
             f"(2 A / (sqrt(3) h^2); face {worst} alone about {worst_n:.3g}), more than max_points="
             f"{int(limit):,}: use a larger size or raise max_points"
         )
+
+
+def _largest_section(shape) -> float:
+    """An upper bound on the area of any planar face of ``shape``: the largest plane section of its box
+    (OCCT's geometric bounding box, never smaller than the shape)."""
+    from OCP.Bnd import Bnd_Box
+    from OCP.BRepBndLib import BRepBndLib
+
+    box = Bnd_Box()
+    (getattr(BRepBndLib, "Add_s", None) or BRepBndLib.Add)(shape, box, False)
+    if box.IsVoid():
+        return math.inf
+    lo, hi = box.CornerMin().Coord(), box.CornerMax().Coord()
+    a, b, c = (float(hi[k] - lo[k]) for k in range(3))
+    bound = math.sqrt((a * b) ** 2 + (b * c) ** 2 + (c * a) ** 2)
+    return bound if math.isfinite(bound) else math.inf
 
 
 def _face_area(face) -> float:
