@@ -194,3 +194,15 @@ def test_cone_field_is_sampled_at_the_resolution_of_its_smallest_size():
     assert make_size_field(lambda x, y: f(x, y), (0.0, 0.0, 10.0, 5.0)).G.shape == (129, 256)
     fine = ConeField(b, np.full(4, 1e-3), 2.0, 0.2, 1e-3)
     assert make_size_field(fine, (0.0, 0.0, 10.0, 5.0)).G.shape == (129, 256)
+
+
+def test_cone_field_on_a_grid_is_the_call_on_the_grids_points():
+    rng = np.random.default_rng(5)
+    t = np.sort(rng.uniform(0, 2 * np.pi, 200))
+    b = np.c_[30 * np.cos(t), 12 * np.sin(t)]
+    f = ConeField(b, rng.uniform(0.2, 3.0, len(b)), 2.5, math.log(1.25), 0.05)
+    xs, ys = np.linspace(-30, 30, 77), np.linspace(-12, 12, 31)
+    X, Y = np.meshgrid(xs, ys)
+    assert np.array_equal(f.on_grid(xs, ys), f(X, Y))
+    flat = ConeField(b, np.full(len(b), 3.0), 2.5, 0.2, 0.05)  # no boundary size below the target
+    assert np.array_equal(flat.on_grid(xs, ys), np.full((31, 77), 2.5))

@@ -4,10 +4,11 @@ The kernel sees every explicit size field as a background grid of target edge le
 interpolation; a uniform size is a 1 x 1 grid). ``None`` selects the implicit spacing function of
 eqs. (5)-(6): node spacings from the boundary triangulation, interpolated with area coordinates.
 
-A callable is sampled on a grid of 256 points along the longer side of the domain's box. A callable that
-knows how finely it varies may say so with an integer attribute ``grid_cells`` (the grid points it needs
-along the longer side; at most 256 are used): the CAD face size field does
-(:class:`delvor.cad._field.ConeField`), so a small face is not sampled at 256 x 256 points.
+A callable is sampled on a grid of 256 points along the longer side of the domain's box. Two optional
+attributes of the callable, which the CAD face size field has (:class:`delvor.cad._field.ConeField`):
+``grid_cells``, an integer, the grid points it needs along the longer side (at most 256 are used), so that
+a small face is not sampled at 256 x 256 points; and ``on_grid(xs, ys)``, the ``(len(ys), len(xs))`` values
+at the nodes of the grid, asked for instead of the call on ``np.meshgrid(xs, ys)`` (the same values).
 """
 
 from __future__ import annotations
@@ -62,11 +63,16 @@ def _grid_cells(size) -> int:
     return _GRID_MAX
 
 
+def _all_positive(values: np.ndarray) -> bool:
+    """All values positive and finite (two reductions, no mask: the common case)."""
+    return bool(values.size and float(values.min()) > 0 and float(values.max()) < math.inf)
+
+
 def _check_positive(values: np.ndarray, what: str, at: tuple | None = None) -> None:
     """Raise InvalidSize at the first value that is not a positive finite number (``at``: the x and y
     arrays of the points, named in the message)."""
-    if values.size and float(values.min()) > 0 and float(values.max()) < math.inf:
-        return  # the common case: two reductions, no mask
+    if _all_positive(values):
+        return
     bad = ~(np.isfinite(values) & (values > 0))
     if bad.any():
         k = int(np.flatnonzero(bad)[0])
@@ -86,16 +92,22 @@ def make_size_field(size, bbox) -> SizeField:
         ny = max(2, min(cells, int(math.ceil(cells * (ymax - ymin) / span)) + 1))
         xs = np.linspace(xmin, xmax, nx)
         ys = np.linspace(ymin, ymax, ny)
-        X, Y = np.meshgrid(xs, ys)
+        on_grid = getattr(size, "on_grid", None)
         try:
-            values = np.asarray(size(X.ravel(), Y.ravel()), dtype=np.float64)
+            if callable(on_grid):  # the grid's values directly, without the points' arrays
+                values = np.asarray(on_grid(xs, ys), dtype=np.float64).reshape(-1)
+            else:
+                X, Y = np.meshgrid(xs, ys)
+                values = np.asarray(size(X.ravel(), Y.ravel()), dtype=np.float64)
         except Exception as exc:  # the user's function failed: say so, keep the cause
             raise InvalidSize(f"the size callable raised {type(exc).__name__}: {exc}") from exc
         if values.ndim == 0:
-            values = np.full(X.size, float(values))
-        if values.shape != (X.size,):
+            values = np.full(nx * ny, float(values))
+        if values.shape != (nx * ny,):
             raise InvalidSize(f"the size callable must return one value per point, got shape {values.shape}")
-        _check_positive(values, "the size callable's value", (X.ravel(), Y.ravel()))
+        if not _all_positive(values):
+            X, Y = np.meshgrid(xs, ys)
+            _check_positive(values, "the size callable's value", (X.ravel(), Y.ravel()))
         GP = np.array([xmin, ymin, (xmax - xmin) / (nx - 1), (ymax - ymin) / (ny - 1)])
         return SizeField(np.ascontiguousarray(values.reshape(ny, nx)), GP, "callable")
     if isinstance(size, (bool, np.bool_)):

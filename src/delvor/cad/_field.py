@@ -83,32 +83,47 @@ def _propagate(bx, by, bh, alpha, x0, y0, dx, dy, nx, ny, cap):
 
 
 @jit
-def _query(px, py, lab, x0, y0, dx, dy, bx, by, bh, alpha, cap, floor_):
+def _cone_at(x, y, lab, x0, y0, dx, dy, bx, by, bh, alpha, cap, floor_):
+    """The field at one point: the lowest of the cones named by the corners of its grid cell."""
     nx = lab.shape[1]
     ny = lab.shape[0]
+    ci = min(max(int(math.floor((x - x0) / dx)), 0), nx - 1)
+    cj = min(max(int(math.floor((y - y0) / dy)), 0), ny - 1)
+    best = cap
+    s0 = -1  # the last two cones evaluated (neighbouring corners mostly name the same cone)
+    s1 = -1
+    for j in range(cj, cj + 2):
+        if j < 0 or j >= ny:
+            continue
+        for i in range(ci, ci + 2):
+            if i < 0 or i >= nx:
+                continue
+            s = lab[j, i]
+            if s >= 0 and s != s0 and s != s1:
+                s1 = s0
+                s0 = s
+                v = bh[s] + alpha * math.sqrt((x - bx[s]) ** 2 + (y - by[s]) ** 2)
+                if v < best:
+                    best = v
+    return max(best, floor_)
+
+
+@jit
+def _query(px, py, lab, x0, y0, dx, dy, bx, by, bh, alpha, cap, floor_):
     out = np.empty(px.shape[0])
     for q in range(px.shape[0]):
-        x = px[q]
-        y = py[q]
-        ci = min(max(int(math.floor((x - x0) / dx)), 0), nx - 1)
-        cj = min(max(int(math.floor((y - y0) / dy)), 0), ny - 1)
-        best = cap
-        s0 = -1  # the last two cones evaluated (neighbouring corners mostly name the same cone)
-        s1 = -1
-        for j in range(cj, cj + 2):
-            if j < 0 or j >= ny:
-                continue
-            for i in range(ci, ci + 2):
-                if i < 0 or i >= nx:
-                    continue
-                s = lab[j, i]
-                if s >= 0 and s != s0 and s != s1:
-                    s1 = s0
-                    s0 = s
-                    v = bh[s] + alpha * math.sqrt((x - bx[s]) ** 2 + (y - by[s]) ** 2)
-                    if v < best:
-                        best = v
-        out[q] = max(best, floor_)
+        out[q] = _cone_at(px[q], py[q], lab, x0, y0, dx, dy, bx, by, bh, alpha, cap, floor_)
+    return out
+
+
+@jit
+def _query_grid(xs, ys, lab, x0, y0, dx, dy, bx, by, bh, alpha, cap, floor_):
+    """:func:`_query` at the nodes of the grid ``xs`` x ``ys`` (``out[j, i]`` at ``(xs[i], ys[j])``), without
+    the points' arrays."""
+    out = np.empty((ys.shape[0], xs.shape[0]))
+    for j in range(ys.shape[0]):
+        for i in range(xs.shape[0]):
+            out[j, i] = _cone_at(xs[i], ys[j], lab, x0, y0, dx, dy, bx, by, bh, alpha, cap, floor_)
     return out
 
 
@@ -192,6 +207,18 @@ class ConeField:
                 self.h_min,
             )
         return out.reshape(shape)
+
+    def on_grid(self, xs, ys) -> np.ndarray:
+        """The field at the nodes of the grid ``xs`` x ``ys``: ``(len(ys), len(xs))``, equal to the call on
+        ``np.meshgrid(xs, ys)`` to the bit (what :func:`delvor.sizing.make_size_field` samples)."""
+        xs = np.ascontiguousarray(xs, dtype=np.float64)
+        ys = np.ascontiguousarray(ys, dtype=np.float64)
+        if self.lab is None:
+            return np.full((len(ys), len(xs)), max(self.h_face, self.h_min))
+        return _query_grid(
+            xs, ys, self.lab, self.x0, self.y0, self.dx, self.dy, self.bx, self.by, self.bh, self.alpha,
+            self.h_face, self.h_min,
+        )
 
     def exact(self, x, y):
         """The same by brute force (for tests)."""
