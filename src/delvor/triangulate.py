@@ -29,7 +29,7 @@ from .kernel.insert import boundary_triangulation
 from .kernel.locate import insertion_order, spatial_renumber
 from .kernel.refine import RS_INSERTED, RS_REJECT_LOCATION, RS_REJECT_SHAPE, RS_REJECT_SPACING, RS_TESTED
 from .kernel.refine import refine as _refine
-from .kernel.refine import seed_queue
+from .kernel.refine import seed_bad_shapes, seed_queue
 from .kernel.smooth import cache_shapes, smooth_pass
 from .kernel.state import Workspace
 from .mesh2d import Mesh2D
@@ -218,7 +218,7 @@ def triangulate(
         for repair in (0.0, 1.0):
             params[8] = repair
             if repair:
-                seed_queue(ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]))
+                seed_bad_shapes(ws.P, ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]), sin2_min)
             _run_refine(ws, field, params, max_points, node_bound)
         # the nodes and elements in space-filling-curve order, for the sweeps that follow
         spatial_renumber(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, nb + 4, int(ws.cnt[0]), int(ws.cnt[1]), ws.cnt)

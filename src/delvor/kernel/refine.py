@@ -189,6 +189,26 @@ def seed_queue(T, Q, INQ, qs, high):
 
 
 @jit
+def seed_bad_shapes(P, T, Q, INQ, qs, high, sin2_min):
+    """Put in the ring, in element-number order, the live elements whose smallest angle is below the
+    limit: the start of the shape-repair sweep. The elements that are only too large were all tested by
+    the sweep before, which ended with an empty ring; those that a repair regenerates come in as new."""
+    qs[0] = 0
+    qs[1] = 0
+    qs[2] = 0
+    for t in range(INQ.shape[0]):
+        INQ[t] = 0
+    for t in range(high):
+        a = T[t, 0]
+        if a < 0:
+            continue
+        b = T[t, 1]
+        c = T[t, 2]
+        if min_angle_sin2(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1]) < sin2_min:
+            _push(Q, INQ, qs, t)
+
+
+@jit
 def incentre(ax, ay, bx, by, cx, cy):
     """The centre of the inscribed circle: the corners weighted by the lengths of the opposite sides."""
     la = math.sqrt((cx - bx) ** 2 + (cy - by) ** 2)
