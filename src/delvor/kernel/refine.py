@@ -176,13 +176,18 @@ def _push(Q, INQ, qs, t):
 
 
 @jit
-def seed_queue(T, Q, INQ, qs, high):
-    """Put every live element in the ring in element-number order (E_1 = the first element)."""
+def _clear_ring(INQ, qs):
     qs[0] = 0
     qs[1] = 0
     qs[2] = 0
     for t in range(INQ.shape[0]):
         INQ[t] = 0
+
+
+@jit
+def seed_queue(T, Q, INQ, qs, high):
+    """Put every live element in the ring in element-number order (E_1 = the first element)."""
+    _clear_ring(INQ, qs)
     for t in range(high):
         if T[t, 0] >= 0:
             _push(Q, INQ, qs, t)
@@ -193,11 +198,7 @@ def seed_bad_shapes(P, T, Q, INQ, qs, high, sin2_min):
     """Put in the ring, in element-number order, the live elements whose smallest angle is below the
     limit: the start of the shape-repair sweep. The elements that are only too large were all tested by
     the sweep before, which ended with an empty ring; those that a repair regenerates come in as new."""
-    qs[0] = 0
-    qs[1] = 0
-    qs[2] = 0
-    for t in range(INQ.shape[0]):
-        INQ[t] = 0
+    _clear_ring(INQ, qs)
     for t in range(high):
         a = T[t, 0]
         if a < 0:
