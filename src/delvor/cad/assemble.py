@@ -405,8 +405,8 @@ def mesh(
         nodes = np.concatenate([[a], inner_ids, [b]]).astype(np.int64)
         edge_nodes[e] = nodes
         edge_s[e] = sk
-        seg_list.append(np.stack([nodes[:-1], nodes[1:]], axis=1))
-        seg_ids.append(np.full(len(nodes) - 1, e, dtype=np.int64))
+        seg_list.append(nodes)
+        seg_ids.append(e)
     timings["edge_sampling"] = time.perf_counter() - t0
 
     # -- 5. faces --------------------------------------------------------------------------------------
@@ -497,8 +497,7 @@ def mesh(
     points = np.concatenate(pts)
     triangles = np.concatenate(tris) if tris else np.empty((0, 3), dtype=np.int64)
     face_ids = np.concatenate(tri_face) if tri_face else np.empty(0, dtype=np.int64)
-    edges = np.concatenate(seg_list) if seg_list else np.empty((0, 2), dtype=np.int64)
-    edge_ids = np.concatenate(seg_ids) if seg_ids else np.empty(0, dtype=np.int64)
+    edges, edge_ids = _segments(seg_list, seg_ids)
     wrap = _wrapper(lib)
     timings["total"] = time.perf_counter() - t_start
     info = dict(
@@ -538,6 +537,18 @@ def mesh(
         face_frames={f: fr.as_tuple() for f, fr in frames.items()},
         info=info,
     )
+
+
+def _segments(chains: list[np.ndarray], ids: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """The segments ``(n, 2)`` of the node chains, chain after chain, and the id of each one's chain."""
+    if not chains:
+        return np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.int64)
+    counts = np.array([len(c) for c in chains], dtype=np.int64)
+    flat = np.concatenate(chains).astype(np.int64)
+    keep = np.ones(len(flat) - 1, dtype=bool)
+    keep[np.cumsum(counts)[:-1] - 1] = False  # the pairs joining one chain's end to the next one's start
+    edges = np.stack([flat[:-1], flat[1:]], axis=1)[keep]
+    return edges, np.repeat(np.array(ids, dtype=np.int64), counts - 1)
 
 
 def _face_task(f, frame, kept, points3, h_face, opts, kopts, area) -> FaceTask:

@@ -165,8 +165,9 @@ def edge_geometry(index: int, edge, v0: int, v1: int, v0_xyz: np.ndarray, v1_xyz
     closed = v0 == v1 and v0 >= 0
     if kind == "line":
         u = np.array([u0, u1])
-        xyz = np.stack([v0_xyz, v1_xyz])
-        length = float(np.linalg.norm(xyz[1] - xyz[0]))
+        xyz = np.array([v0_xyz, v1_xyz], dtype=np.float64)
+        d = xyz[1] - xyz[0]
+        length = math.sqrt(float(d.dot(d)))  # np.linalg.norm's operations
         if length == 0.0:
             length = curve.length()
         return EdgeGeometry(

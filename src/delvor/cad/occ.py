@@ -289,7 +289,10 @@ class FaceFrame:
 
     def to_2d(self, p: np.ndarray) -> np.ndarray:
         d = np.asarray(p, dtype=np.float64) - self.origin
-        return np.stack([d @ self.x_dir, d @ self.y_dir], axis=-1)
+        out = np.empty(d.shape[:-1] + (2,))
+        out[..., 0] = d @ self.x_dir
+        out[..., 1] = d @ self.y_dir
+        return out
 
     def to_3d(self, q: np.ndarray) -> np.ndarray:
         q = np.asarray(q, dtype=np.float64)
@@ -309,7 +312,8 @@ def face_frame(face) -> FaceFrame:
     origin = _xyz(pos.Location())
     x = _xyz(pos.XDirection())
     y = _xyz(pos.YDirection())
-    n = np.cross(x, y)
+    # x cross y, the operations of np.cross without its overhead (a tenth of a millisecond a face)
+    n = np.array([x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]])
     if face.Orientation() == TopAbs_REVERSED:
         n = -n
         y = -y

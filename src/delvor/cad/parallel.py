@@ -106,8 +106,11 @@ def mesh_face_task(task: FaceTask) -> dict:
         raise type(exc)(f"{label}: {exc}") from exc
     except MeshError as exc:  # pragma: no cover - any other kernel error, with the face named
         raise CADError(f"{label}: {exc}") from exc
-    scale = float(np.ptp(xy, axis=0).max()) or 1.0
-    if m.n_boundary_nodes != len(xy) or not np.allclose(m.points[: len(xy)], xy, rtol=0.0, atol=1e-9 * scale):
+    scale = float((xy.max(axis=0) - xy.min(axis=0)).max()) or 1.0
+    # np.allclose(..., rtol=0, atol=1e-9 scale) without its overhead (NaN fails the test as there)
+    if m.n_boundary_nodes != len(xy) or not (
+        float(np.abs(m.points[: len(xy)] - xy).max(initial=0.0)) <= 1e-9 * scale
+    ):
         raise KernelFailure(
             f"{label}: the 2D mesher changed the boundary nodes ({len(xy)} given, {m.n_boundary_nodes} "
             "returned); the face would not conform to its neighbours"
