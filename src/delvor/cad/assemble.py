@@ -357,7 +357,7 @@ def mesh(
         for fl in loops.values():
             es = [e for lp in fl.loops for e, _ in lp]
             reach = max(targets[e] for e in es) if es else opts.size
-            for e, lim in feature_limits(fl, geoms, sampling.grid, vertex_of, opts, reach).items():
+            for e, lim in feature_limits(fl, geoms, sampling, vertex_of, opts, reach).items():
                 sampling.limit(e, lim)
     sampling.finish(vertex_of)
     # grade the boundary sizes across each face too (and so from face to face over shared edges)

@@ -301,6 +301,23 @@ class EdgeSampling:
             else:
                 self.h[e][:] = np.minimum(targets[e], curvature_size(g, grids[k], opts))
         self.length = np.array([geoms[e].length for e in self.edges], dtype=np.float64)
+        # the geometric grids of all edges, flat (arc lengths, points; edge edges[k] owns [goff[k], goff[k + 1]))
+        self.goff = np.zeros(len(self.edges) + 1, dtype=np.int64)
+        np.cumsum([len(geoms[e].s) for e in self.edges], out=self.goff[1:])
+        self.gs = np.concatenate([geoms[e].s for e in self.edges]) if self.edges else np.empty(0)
+        self.gxyz = np.concatenate([geoms[e].xyz for e in self.edges]) if self.edges else np.empty((0, 3))
+
+    def pieces(self, edges, geometric: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """Flat indices of the grids of ``edges`` (in that order, repeats allowed) and their offsets: the fine
+        grids (into ``s``, ``raw``, ``sizes``), or with ``geometric`` the geometric ones (into ``gs``,
+        ``gxyz``)."""
+        off = self.goff if geometric else self.off
+        k = np.array([self.slot[e] for e in edges], dtype=np.int64)
+        counts = off[k + 1] - off[k]
+        new_off = np.zeros(len(k) + 1, dtype=np.int64)
+        np.cumsum(counts, out=new_off[1:])
+        index = np.arange(new_off[-1], dtype=np.int64) + np.repeat(off[k] - new_off[:-1], counts)
+        return index, new_off
 
     def limit(self, e: int, h: np.ndarray) -> None:
         """Lower the size of edge ``e`` on its grid (``h`` has the grid's length)."""
@@ -371,10 +388,6 @@ class EdgeSampling:
         hk = np.empty((len(sk), 1))
         _sizing.interp_pieces(sk, start, self.s, self.sizes.reshape(-1, 1), self.off, hk)
         # points on the chords of the geometric grids (exact for lines; curves are evaluated in sample)
-        gs = np.concatenate([self.geoms[e].s for e in self.edges])
-        gxyz = np.concatenate([self.geoms[e].xyz for e in self.edges])
-        goff = np.zeros(len(self.edges) + 1, dtype=np.int64)
-        np.cumsum([len(self.geoms[e].s) for e in self.edges], out=goff[1:])
         xyz = np.empty((len(sk), 3))
-        _sizing.interp_pieces(sk, start, gs, gxyz, goff, xyz)
+        _sizing.interp_pieces(sk, start, self.gs, self.gxyz, self.goff, xyz)
         self._nodes = (start, sk, hk[:, 0], xyz)

@@ -153,7 +153,7 @@ def loop_nodes(loop: list[tuple[int, bool]], edge_nodes: dict[int, np.ndarray]) 
 def feature_limits(
     fl: FaceLoops,
     geoms: dict[int, EdgeGeometry],
-    grids: dict[int, np.ndarray],
+    sampling,
     vertex_of: np.ndarray,
     opts: SizingOptions,
     reach: float,
@@ -162,8 +162,10 @@ def feature_limits(
     to the boundary): ``h <= feature * d``, where ``d`` is the distance from a boundary point, into the face
     (within 60 degrees of the inward normal), to a boundary point of an edge that shares no vertex with it,
     which itself faces back. Only distances below ``reach`` (the largest size in play) are looked at.
-    Returns ``{edge id: limit on the edge's grid}`` for the edges that got one.
+    ``sampling`` is the :class:`delvor.cad.edges.EdgeSampling` of the edges (their grids). Returns
+    ``{edge id: limit on the edge's grid}`` for the edges that got one.
     """
+    grids = sampling.grid
     step = max(opts.min_size, 0.125 * reach)
     recs = [(e, rev, li) for li, loop in enumerate(fl.loops) for e, rev in loop]  # the oriented edges
     if len(recs) < 2:
@@ -175,7 +177,8 @@ def feature_limits(
     np.cumsum(m, out=off[1:])
     s_all = (np.arange(off[-1]) - np.repeat(off[:-1], m)) * np.repeat(length / (m - 1), m)
     s_all[off[1:] - 1] = length
-    gs, gxyz, goff = _geometric_grids([geoms[e] for e, _, _ in recs])
+    gi, goff = sampling.pieces([e for e, _, _ in recs], geometric=True)
+    gs, gxyz = sampling.gs[gi], sampling.gxyz[gi]
     xyz = np.empty((len(s_all), 3))
     _sizing.interp_pieces(s_all, off, gs, gxyz, goff, xyz)
     p = np.ascontiguousarray(fl.frame.to_2d(xyz))
@@ -223,13 +226,6 @@ def feature_limits(
     return out
 
 
-def _geometric_grids(geoms: list[EdgeGeometry]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The geometric grids of ``geoms`` concatenated: arc lengths, 3D points and offsets."""
-    goff = np.zeros(len(geoms) + 1, dtype=np.int64)
-    np.cumsum([len(g.s) for g in geoms], out=goff[1:])
-    return np.concatenate([g.s for g in geoms]), np.concatenate([g.xyz for g in geoms]), goff
-
-
 def cross_face_limits(fl: FaceLoops, sampling, opts: SizingOptions, cache: dict) -> dict[int, np.ndarray]:
     """Size limits on the edges of one face from the sizes elsewhere on its boundary, across the face:
     ``h(p) <= h(q) + alpha |p - q|`` for boundary points p, q of the face (a long edge near a refined hole
@@ -240,15 +236,12 @@ def cross_face_limits(fl: FaceLoops, sampling, opts: SizingOptions, cache: dict)
     if edges is None:
         edges = cache["edges"] = sorted({e for lp in fl.loops for e, _ in lp})
         if edges:
-            slots = [sampling.slot[e] for e in edges]
-            index = np.concatenate([np.arange(sampling.off[k], sampling.off[k + 1]) for k in slots])
+            index, off = sampling.pieces(edges)
             cache["index"] = index
             cache["grid"] = sampling.s[index]
-            cache["off"] = np.concatenate(
-                [[0], np.cumsum([sampling.off[k + 1] - sampling.off[k] for k in slots])]
-            )
-            gs, gxyz, goff = _geometric_grids([sampling.geoms[e] for e in edges])
-            cache["chords"] = (gs, np.ascontiguousarray(fl.frame.to_2d(gxyz)), goff)
+            cache["off"] = off
+            gi, goff = sampling.pieces(edges, geometric=True)
+            cache["chords"] = (sampling.gs[gi], np.ascontiguousarray(fl.frame.to_2d(sampling.gxyz[gi])), goff)
     if not edges:
         return {}
     h = sampling.sizes[cache["index"]]
