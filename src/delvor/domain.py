@@ -30,6 +30,8 @@ A :class:`Domain` passed to :func:`prepare_domain` is returned as is.
 
 from __future__ import annotations
 
+import itertools
+import math
 import numbers
 from collections.abc import Mapping, Set
 from dataclasses import dataclass
@@ -208,11 +210,12 @@ def _loop_array(k: int, raw) -> np.ndarray:
     return arr
 
 
-def _check_values(points, offsets) -> None:
-    """NaN, infinite and too large coordinates, reported at the first offending node."""
-    lo = float(points.min()) if points.size else 0.0
-    hi = float(points.max()) if points.size else 0.0
-    if np.isfinite(lo) and np.isfinite(hi) and max(-lo, hi) <= MAX_COORDINATE:
+def _check_values(points, offsets, lo_xy, hi_xy) -> None:
+    """NaN, infinite and too large coordinates, reported at the first offending node (``lo_xy``, ``hi_xy``:
+    the per-axis minima and maxima of ``points``, NaN wherever a NaN is)."""
+    lo = float(lo_xy.min()) if points.size else 0.0
+    hi = float(hi_xy.max()) if points.size else 0.0
+    if math.isfinite(lo) and math.isfinite(hi) and max(-lo, hi) <= MAX_COORDINATE:
         return  # the common case: one pass, no per-node work
     finite = np.isfinite(points).all(axis=1)
     if not finite.all():
@@ -230,10 +233,9 @@ def _check_values(points, offsets) -> None:
     )
 
 
-def _check_extent(points) -> None:
-    """A domain smaller than :data:`MIN_EXTENT` (its areas would underflow float64)."""
-    lo = points.min(axis=0)
-    hi = points.max(axis=0)
+def _check_extent(lo, hi) -> None:
+    """A domain smaller than :data:`MIN_EXTENT` (its areas would underflow float64); ``lo``, ``hi``: the
+    corners of its bounding box."""
     span = float(max(hi[0] - lo[0], hi[1] - lo[1]))
     if span < MIN_EXTENT:
         raise InvalidInput(
@@ -333,19 +335,21 @@ def prepare_domain(loops) -> Domain:
         return loops
     arrays = [_loop_array(k, r) for k, r in enumerate(_raw_loops(loops))]
     nloops = len(arrays)
-    counts = np.array([a.shape[0] for a in arrays], dtype=np.int64)
-    offsets = np.zeros(nloops + 1, dtype=np.int64)
-    np.cumsum(counts, out=offsets[1:])
+    sizes = [a.shape[0] for a in arrays]
+    counts = np.array(sizes, dtype=np.int64)
+    offsets = np.array([0, *itertools.accumulate(sizes)], dtype=np.int64)
     points = np.ascontiguousarray(np.concatenate(arrays, axis=0), dtype=np.float64)
     n = points.shape[0]
-    _check_values(points, offsets)
+    lo = points.min(axis=0)
+    hi = points.max(axis=0)
+    _check_values(points, offsets, lo, hi)
 
     # Segments in input direction: segment t of loop k joins its nodes t and t + 1 (cyclically).
-    idx = np.arange(n, dtype=np.int64)
     segment_loop = np.repeat(np.arange(nloops, dtype=np.int64), counts)
-    nxt = idx + 1
-    nxt[offsets[1:] - 1] = offsets[:-1]
-    segments = np.ascontiguousarray(np.stack([idx, nxt], axis=1))
+    segments = np.empty((n, 2), dtype=np.int64)
+    segments[:, 0] = np.arange(n, dtype=np.int64)
+    segments[:, 1] = segments[:, 0] + 1
+    segments[offsets[1:] - 1, 1] = offsets[:-1]
 
     where = _Where(points, segments, offsets)
 
@@ -354,7 +358,7 @@ def prepare_domain(loops) -> Domain:
         exc = DuplicateNodes(f"{where.node(i)} and {where.node(j)} coincide")
         exc.nodes = (int(i), int(j))
         raise exc
-    _check_extent(points)
+    _check_extent(lo, hi)
 
     k = _k.first_collinear_loop(points, offsets)
     if k >= 0:
@@ -371,8 +375,9 @@ def prepare_domain(loops) -> Domain:
     orient = _k.loop_orientations(points, offsets)
     wanted = np.full(nloops, -1, dtype=np.int64)
     wanted[0] = 1
-    flip = np.repeat(orient != wanted, counts)
-    segments[flip] = segments[flip][:, ::-1]
+    if (orient != wanted).any():
+        flip = np.repeat(orient != wanted, counts)
+        segments[flip] = segments[flip][:, ::-1]
 
     if nloops > 1:
         # The loops no longer meet, so one node of each loop tells where the whole loop lies.
@@ -412,8 +417,6 @@ def prepare_domain(loops) -> Domain:
     area = float(areas[0] - areas[1:].sum())
     if not (area > 0.0) or not np.isfinite(area):
         raise InvalidGeometry(f"the domain area (outer loop 0 minus holes) is not positive: {area!r}")
-    lo = points.min(axis=0)
-    hi = points.max(axis=0)
     bbox = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
     return Domain(
         points=points,
