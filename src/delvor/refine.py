@@ -14,11 +14,11 @@ import numpy as np
 
 from .errors import InvalidInput, InvalidSize, KernelFailure
 from .kernel import topology as st
-from .kernel.adapt import compact_elements, refine_candidates, split_boundary_side
+from .kernel.adapt import refine_candidates, split_boundary_side
 from .kernel.refine import RS_INSERTED, RS_TESTED
 from .kernel.smooth import cache_star_shapes, smooth_pass
 from .kernel.state import Workspace
-from .kernel.topology import find_edge
+from .kernel.topology import compact_elements, find_edge
 from .mesh2d import Mesh2D
 from .sizing import make_size_field
 from .surface import SurfaceMesh

@@ -364,13 +364,8 @@ def _arrays(ws: Workspace):
     """Live triangles, NEXT and points with dead slots and the four fictitious nodes dropped."""
     nb = ws.n_fixed
     n = int(ws.cnt[0])
-    live = ws.live_triangles()
-    tmap = np.full(ws.T.shape[0], -1, dtype=np.int64)
-    tmap[live] = np.arange(len(live))
-    tri = ws.T[live].copy()
+    tri, nbr = st.compact_elements(ws.T, ws.N, int(ws.cnt[1]))
     tri[tri >= nb + 4] -= 4
-    nbr = ws.N[live]
-    nbr = np.where(nbr >= 0, tmap[np.maximum(nbr, 0)], -1)
     points = np.concatenate([ws.P[:nb], ws.P[nb + 4 : n]])
     H = np.concatenate([ws.H[:nb], ws.H[nb + 4 : n]])
     return points, tri, nbr, H

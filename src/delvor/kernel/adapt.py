@@ -158,25 +158,3 @@ def refine_candidates(P, T, H, H_old, high, n_old, G, GP, Q, INQ, qs, sizes):
     qs[1] = count
     qs[2] = count
     return count
-
-
-@jit
-def compact_elements(T, N, high):
-    """The live elements (T[j, 0] >= 0) renumbered 0, 1, ... in slot order: (KLM, NEXT) as new arrays."""
-    new_id = np.full(high, -1, dtype=np.int64)
-    m = 0
-    for t in range(high):
-        if T[t, 0] >= 0:
-            new_id[t] = m
-            m += 1
-    tri = np.empty((m, 3), dtype=np.int64)
-    nbr = np.empty((m, 3), dtype=np.int64)
-    for t in range(high):
-        j = new_id[t]
-        if j < 0:
-            continue
-        for i in range(3):
-            tri[j, i] = T[t, i]
-            u = N[t, i]
-            nbr[j, i] = new_id[u] if u >= 0 else -1
-    return tri, nbr

@@ -180,3 +180,25 @@ def new_state_arrays(cap_points: int, cap_triangles: int):
     VT = np.full(cap_points, -1, dtype=np.int64)
     H = np.zeros(cap_points, dtype=np.float64)
     return P, T, N, C, VT, H
+
+
+@jit
+def compact_elements(T, N, high):
+    """The live elements (T[j, 0] >= 0) renumbered 0, 1, ... in slot order: (KLM, NEXT) as new arrays."""
+    new_id = np.full(high, -1, dtype=np.int64)
+    m = 0
+    for t in range(high):
+        if T[t, 0] >= 0:
+            new_id[t] = m
+            m += 1
+    tri = np.empty((m, 3), dtype=np.int64)
+    nbr = np.empty((m, 3), dtype=np.int64)
+    for t in range(high):
+        j = new_id[t]
+        if j < 0:
+            continue
+        for i in range(3):
+            tri[j, i] = T[t, i]
+            u = N[t, i]
+            nbr[j, i] = new_id[u] if u >= 0 else -1
+    return tri, nbr
