@@ -267,6 +267,16 @@ def curvature_size(geom: EdgeGeometry, s: np.ndarray, opts: SizingOptions) -> np
 # ---------------------------------------------------------------------------------------------------------
 
 
+def piece_index(off: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Flat indices of the pieces ``k`` of a flat array whose piece ``i`` is ``[off[i], off[i + 1])``, in the
+    order of ``k``, and the offsets of the pieces in the gathered array."""
+    counts = off[k + 1] - off[k]
+    new_off = np.zeros(len(k) + 1, dtype=np.int64)
+    np.cumsum(counts, out=new_off[1:])
+    index = np.arange(new_off[-1], dtype=np.int64) + np.repeat(off[k] - new_off[:-1], counts)
+    return index, new_off
+
+
 class EdgeSampling:
     """Sizes and nodes of a set of edges, with matched sizes at shared vertices.
 
@@ -301,7 +311,7 @@ class EdgeSampling:
             else:
                 self.h[e][:] = np.minimum(targets[e], curvature_size(g, grids[k], opts))
         self.length = np.array([geoms[e].length for e in self.edges], dtype=np.float64)
-        # the geometric grids of all edges, flat (arc lengths, points; edge edges[k] owns [goff[k], goff[k + 1]))
+        # the geometric grids of all edges, flat (arc lengths, points; edges[k] owns [goff[k], goff[k + 1]))
         self.goff = np.zeros(len(self.edges) + 1, dtype=np.int64)
         np.cumsum([len(geoms[e].s) for e in self.edges], out=self.goff[1:])
         self.gs = np.concatenate([geoms[e].s for e in self.edges]) if self.edges else np.empty(0)
@@ -311,13 +321,8 @@ class EdgeSampling:
         """Flat indices of the grids of ``edges`` (in that order, repeats allowed) and their offsets: the fine
         grids (into ``s``, ``raw``, ``sizes``), or with ``geometric`` the geometric ones (into ``gs``,
         ``gxyz``)."""
-        off = self.goff if geometric else self.off
         k = np.array([self.slot[e] for e in edges], dtype=np.int64)
-        counts = off[k + 1] - off[k]
-        new_off = np.zeros(len(k) + 1, dtype=np.int64)
-        np.cumsum(counts, out=new_off[1:])
-        index = np.arange(new_off[-1], dtype=np.int64) + np.repeat(off[k] - new_off[:-1], counts)
-        return index, new_off
+        return piece_index(self.goff if geometric else self.off, k)
 
     def limit(self, e: int, h: np.ndarray) -> None:
         """Lower the size of edge ``e`` on its grid (``h`` has the grid's length)."""

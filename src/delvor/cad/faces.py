@@ -18,6 +18,7 @@ from ..errors import (
     InvalidFace,
 )
 from . import _sizing, occ
+from . import edges as edges_mod
 from .edges import EdgeGeometry, SizingOptions
 
 __all__ = [
@@ -165,7 +166,6 @@ def feature_limits(
     ``sampling`` is the :class:`delvor.cad.edges.EdgeSampling` of the edges (their grids). Returns
     ``{edge id: limit on the edge's grid}`` for the edges that got one.
     """
-    grids = sampling.grid
     step = max(opts.min_size, 0.125 * reach)
     recs = [(e, rev, li) for li, loop in enumerate(fl.loops) for e, rev in loop]  # the oriented edges
     if len(recs) < 2:
@@ -214,15 +214,22 @@ def feature_limits(
     best = np.full(len(p), np.inf)
     _sizing.feature_distances(p, nrm, off, edge, verts, close, best)
     out: dict[int, np.ndarray] = {}
-    hit = np.logical_or.reduceat(np.isfinite(best), off[:-1])
-    for k in np.flatnonzero(hit):
+    lim = opts.feature * best
+    finite = np.isfinite(lim)
+    hit = np.flatnonzero(np.logical_or.reduceat(finite, off[:-1]))
+    if not len(hit):
+        return out
+    # the limits on the fine grids of the edges that got one, all at once (np.interp's rule); inf stays inf
+    xi, xoff = sampling.pieces([recs[k][0] for k in hit])
+    pi, poff = edges_mod.piece_index(off, hit)
+    vals = np.empty((len(xi), 1))
+    fp = np.where(finite, lim, 1e300)[pi].reshape(-1, 1)
+    _sizing.interp_pieces(sampling.s[xi], xoff, s_all[pi], fp, poff, vals)
+    vals = vals[:, 0]
+    vals[vals > 1e299] = np.inf
+    for j, k in enumerate(hit.tolist()):
         e = recs[k][0]
-        lim = opts.feature * best[off[k] : off[k + 1]]
-        if np.isfinite(lim).any():
-            # the limit on the edge's fine grid; inf stays inf
-            vals = np.interp(grids[e], s_all[off[k] : off[k + 1]], np.where(np.isfinite(lim), lim, 1e300))
-            vals[vals > 1e299] = np.inf
-            out[e] = np.minimum(out.get(e, np.inf), vals)
+        out[e] = np.minimum(out.get(e, np.inf), vals[xoff[j] : xoff[j + 1]])
     return out
 
 
