@@ -9,8 +9,6 @@ segments.
 
 from __future__ import annotations
 
-import numpy as np
-
 from ._jit import jit
 from .insert import CNT_POINTS, CNT_STAMP, alloc_triangle, boundary_chain, remeshing_block
 from .predicates import orient2d
