@@ -483,6 +483,17 @@ def _loadavg() -> str:
         return "n/a"
 
 
+def load_note(loads) -> str:
+    """Whether the 1-minute loads (strings "a/b/c" of ``_loadavg``) went above the machine's core count."""
+    try:
+        peak = max(float(v.split("/")[0]) for v in loads)
+    except ValueError:
+        return "load unknown"
+    if peak > (os.cpu_count() or 1):
+        return "above the core count: other work shared the CPUs and the times are inflated"
+    return "at most the core count"
+
+
 def fmt(x, spec, missing="–"):
     return missing if x is None else format(x, spec)
 
@@ -582,7 +593,7 @@ def report(args, argv, cases, rows, base) -> str:
         f"- software: {versions()}; delvor sources: {args.source}",
         f"- command: `python benchmarks/{cmd}`",
         f"- load average (1/5/15 min) at start {args.load[0]}, at end {args.load[1]} "
-        f"(above the core count, other work shares the CPUs and the times are inflated)",
+        f"({load_note(args.load)})",
         f"- time: median of {args.repeat} calls in one fresh process per mesher and case; Gmsh single-threaded",
         "- memory: peak RSS of that process minus the peak of a process with the same imports and warm-up "
         "but no meshing (" + ", ".join(f"{m} {fmt(None if b is None else b / 2**20, '.0f')} MiB" for m, b in base.items()) + ")",

@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_2d import machine, maxrss_bytes, source_state
+from bench_2d import load_note, machine, maxrss_bytes, source_state
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
@@ -418,7 +418,7 @@ def report(args, argv, meshers, rows) -> str:
         f"- software: {versions()}; delvor sources: {args.source}",
         f"- command: `python benchmarks/{cmd}`",
         f"- load average (1/5/15 min) at start {args.load[0]}, at end {args.load[1]} "
-        f"(above the core count, other work shares the CPUs and the times are inflated); the 1-minute load "
+        f"({load_note(args.load)}); the 1-minute load "
         "when each worker started is in the last column",
         f"- time: one fresh process per mesher and case, the part built (or read) before timing; median of "
         f"{args.repeat} calls. delvor: wall time of `delvor.mesh(part, size)`, after a first call reported apart "
