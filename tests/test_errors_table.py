@@ -15,6 +15,7 @@ import re
 import subprocess
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -242,8 +243,11 @@ def test_bad_input_is_named_within_a_second(row):
     if row.warm:
         _call(row)  # the first call may compile or load kernels and import the CAD stack
     t0 = time.perf_counter()
-    exc = _call(row)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # the error is the whole answer: no numpy warning
+        exc = _call(row)
     elapsed = time.perf_counter() - t0
+    assert not isinstance(exc, RuntimeWarning), f"{row.problem}: {exc}"
     assert exc is not None, f"{row.problem}: no error raised"
     assert isinstance(exc, row.error), f"{row.problem}: {type(exc).__name__}: {exc}"
     assert isinstance(exc, delvor.MeshError)

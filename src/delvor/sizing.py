@@ -50,7 +50,8 @@ class SizeField:
         """Nodes an ideal mesh of equilateral triangles would need: 2 A / (sqrt(3) h^2) integrated."""
         if self.implicit:
             return 0.0
-        inv = np.mean(1.0 / self.G**2)
+        with np.errstate(divide="ignore", over="ignore"):  # a size whose square underflows: infinitely many
+            inv = np.mean(1.0 / self.G**2)
         return 2.0 * area * inv / math.sqrt(3.0)
 
 
