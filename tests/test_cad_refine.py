@@ -149,3 +149,13 @@ def test_split_boundary_false_keeps_the_cad_edge_nodes(plate_and_disk):
     check_conforming(r)
     assert np.array_equal(r.edges, sm.edges)
     assert r.n_points > sm.n_points
+
+
+def test_a_size_far_too_small_fails_at_once(plate_and_disk):
+    import time
+
+    _, sm = plate_and_disk
+    t0 = time.perf_counter()
+    with pytest.raises(delvor.TooManyPoints, match="max_points"):
+        delvor.refine(sm, 1e-4)
+    assert time.perf_counter() - t0 < 1.0

@@ -184,6 +184,9 @@ ROWS = [
                                                                  "max_points=1,000"]),
     Row("size_far_too_small", "a size so small that its square underflows (1e-200)", tri([SQ], 1e-200),
         delvor.TooManyPoints, [r"size 1e-200", r"more than 10\^308 nodes", "max_points"]),
+    Row("refine_size_far_too_small", "delvor.refine with a size needing far too many nodes (1e-4 on a 4 x 4 square)",
+        lambda: delvor.refine(delvor.triangulate([SQ], 0.25), 1e-4), delvor.TooManyPoints,
+        [r"down to 0\.0001", r"about 1,847,\d{3},\d{3} nodes", "max_points=20,000,000"]),
     Row("bad_option", "an option out of range", tri([SQ], 1.0, min_angle=80), delvor.InvalidInput,
         ["option min_angle", r"\[0\.0, 34\.0\]", "80"]),
     # ---- CAD -------------------------------------------------------------------------------------------

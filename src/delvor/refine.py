@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from .errors import InvalidInput, InvalidSize, KernelFailure
+from .errors import InvalidInput, InvalidSize, KernelFailure, TooManyPoints
 from .kernel import topology as st
 from .kernel.adapt import refine_candidates, split_boundary_side
 from .kernel.refine import RS_INSERTED, RS_TESTED
@@ -62,8 +62,30 @@ def refine(mesh, size, *, min_angle: float = 30.0, split_boundary: bool = True, 
     elif field.kind == "callable" and gradation > 0:
         field = _graded_grid(field, gradation)
         node_size = field.at(mesh.points)
+    check_node_estimate(mesh.points, mesh.triangles, node_size, max_points)
     return _refine_2d(mesh, node_size, field, min_angle=min_angle, split_boundary=split_boundary,
                       smooth=smooth, max_points=max_points)
+
+
+def check_node_estimate(points, triangles, node_size, max_points: int) -> None:
+    """Raise TooManyPoints at once when the new sizes would need more than ``max_points`` nodes: 2 A /
+    (sqrt(3) h^2) summed over the triangles (h^-2 averaged over the corners), before any node is made."""
+    p = np.asarray(points, dtype=np.float64)
+    t = np.asarray(triangles, dtype=np.int64)
+    e1, e2 = p[t[:, 1]] - p[t[:, 0]], p[t[:, 2]] - p[t[:, 0]]
+    if p.shape[1] == 2:
+        area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    else:
+        area = 0.5 * np.linalg.norm(np.cross(e1, e2), axis=1)
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        inv = (1.0 / np.asarray(node_size, dtype=np.float64) ** 2)[t].mean(axis=1)
+        estimate = float(2.0 / math.sqrt(3.0) * np.sum(area * inv))
+    if not estimate <= max_points:
+        k = int(np.argmin(node_size))
+        need = ("more than 10^308" if not math.isfinite(estimate)
+                else f"about {estimate:,.0f}" if estimate < 1e12 else f"about {estimate:.3g}")
+        raise TooManyPoints(f"the new size (down to {float(node_size[k]):.3g} at node {k}) would need {need} nodes, "
+                            f"more than max_points={max_points:,}; use a larger size")
 
 
 def _node_sizes(points, triangles, size):

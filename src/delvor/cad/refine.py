@@ -25,6 +25,7 @@ from ..refine import (
     _Refinement,
     _split_side,
     _workspace,
+    check_node_estimate,
 )
 from ..surface import SurfaceMesh
 
@@ -40,6 +41,7 @@ def refine_surface(sm: SurfaceMesh, size, *, min_angle, split_boundary, smooth, 
     global_h = _surface_node_sizes(sm, size)
     if gradation > 0:  # across faces too: the triangles of all faces share the edge nodes
         global_h = _limit_gradient(np.asarray(sm.points), np.asarray(sm.triangles), global_h, gradation)
+    check_node_estimate(sm.points, sm.triangles, global_h, max_points)
     faces = {}
     for fid in sorted(sm.face_meshes):
         m2 = sm.face_meshes[fid]
