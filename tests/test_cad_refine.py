@@ -159,3 +159,13 @@ def test_a_size_far_too_small_fails_at_once(plate_and_disk):
     with pytest.raises(delvor.TooManyPoints, match="max_points"):
         delvor.refine(sm, 1e-4)
     assert time.perf_counter() - t0 < 1.0
+
+
+def test_bad_sizes_for_a_surface_mesh_are_typed_errors(plate_and_disk):
+    _, sm = plate_and_disk
+    with pytest.raises(delvor.InvalidSize, match="size callable raised ZeroDivisionError"):
+        delvor.refine(sm, lambda x, y, z: 1 / 0)
+    with pytest.raises(delvor.InvalidSize, match="positive finite"):
+        delvor.refine(sm, lambda x, y, z: 0 * x - 1)
+    with pytest.raises(delvor.InvalidSize, match="one value per node"):
+        delvor.refine(sm, np.ones(5))

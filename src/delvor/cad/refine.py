@@ -108,7 +108,10 @@ def _surface_node_sizes(sm: SurfaceMesh, size) -> np.ndarray:
     """Per-node target sizes of a SurfaceMesh for ``size`` (a callable is evaluated at the nodes)."""
     if callable(size):
         xyz = np.asarray(sm.points)
-        h = np.asarray(size(xyz[:, 0], xyz[:, 1], xyz[:, 2]), dtype=np.float64) * np.ones(len(xyz))
+        try:
+            h = np.asarray(size(xyz[:, 0], xyz[:, 1], xyz[:, 2]), dtype=np.float64) * np.ones(len(xyz))
+        except Exception as exc:  # the user's function failed: say so, keep the cause
+            raise InvalidSize(f"the size callable raised {type(exc).__name__}: {exc}") from exc
         bad = ~(np.isfinite(h) & (h > 0))
         if bad.any():
             k = int(np.flatnonzero(bad)[0])
