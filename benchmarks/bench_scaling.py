@@ -16,16 +16,9 @@ import math
 import statistics
 import time
 
-import numpy as np
+from bench_refine import boundary  # the unit square's boundary nodes h apart
 
 import delvor
-
-
-def boundary(h: float) -> np.ndarray:
-    k = max(1, math.ceil(1.0 / h))
-    s = np.arange(k) / k
-    corners = np.array([(0, 0), (1, 0), (1, 1), (0, 1)], float)
-    return np.concatenate([a + s[:, None] * (b - a) for a, b in zip(corners, np.roll(corners, -1, axis=0))])
 
 
 def main() -> None:

@@ -68,23 +68,20 @@ def refine(mesh, size, *, min_angle: float = 30.0, split_boundary: bool = True, 
 
 
 def check_node_estimate(points, triangles, node_size, max_points: int) -> None:
-    """Raise TooManyPoints at once when the new sizes would need more than ``max_points`` nodes: 2 A /
-    (sqrt(3) h^2) summed over the triangles (h^-2 averaged over the corners), before any node is made."""
-    p = np.asarray(points, dtype=np.float64)
-    t = np.asarray(triangles, dtype=np.int64)
-    e1, e2 = p[t[:, 1]] - p[t[:, 0]], p[t[:, 2]] - p[t[:, 0]]
-    if p.shape[1] == 2:
-        area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
-    else:
-        area = 0.5 * np.linalg.norm(np.cross(e1, e2), axis=1)
+    """Raise TooManyPoints at once when the new sizes would need more than ``max_points`` nodes: 2 / sqrt(3)
+    times the integral of 1 / h^2 over the triangles (h linear in each), before any node is made."""
+    from .triangulate import _integral_inverse_square
+
+    h = np.asarray(node_size, dtype=np.float64)
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
-        inv = (1.0 / np.asarray(node_size, dtype=np.float64) ** 2)[t].mean(axis=1)
-        estimate = float(2.0 / math.sqrt(3.0) * np.sum(area * inv))
+        per_triangle = _integral_inverse_square(np.asarray(points, dtype=np.float64),
+                                                np.asarray(triangles, dtype=np.int64), h)
+        estimate = float(2.0 / math.sqrt(3.0) * np.sum(per_triangle))
     if not estimate <= max_points:
-        k = int(np.argmin(node_size))
+        k = int(np.argmin(h))
         need = ("more than 10^308" if not math.isfinite(estimate)
                 else f"about {estimate:,.0f}" if estimate < 1e12 else f"about {estimate:.3g}")
-        raise TooManyPoints(f"the new size (down to {float(node_size[k]):.3g} at node {k}) would need {need} nodes, "
+        raise TooManyPoints(f"the new size (down to {float(h[k]):.3g} at node {k}) would need {need} nodes, "
                             f"more than max_points={max_points:,}; use a larger size")
 
 

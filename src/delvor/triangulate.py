@@ -331,10 +331,14 @@ def _integral_inverse_square(P: np.ndarray, tri: np.ndarray, H: np.ndarray) -> n
     """Integral of 1 / h^2 over each triangle for h linear between its corner values (exact).
 
     With F(h) = -ln h (F'' = 1 / h^2), the integral is 2 A F[h0, h1, h2], the second divided difference,
-    evaluated with its limits where corner values coincide.
+    evaluated with its limits where corner values coincide. ``P`` holds 2D or 3D points.
     """
     a, b, c = P[tri[:, 0]], P[tri[:, 1]], P[tri[:, 2]]
-    area = 0.5 * np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    e1, e2 = b - a, c - a
+    if P.shape[1] == 2:
+        area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    else:
+        area = 0.5 * np.linalg.norm(np.cross(e1, e2), axis=1)
     h = np.sort(H[tri], axis=1)
     x0, x1, x2 = h[:, 0], h[:, 1], h[:, 2]
 

@@ -15,6 +15,7 @@ import math
 
 from ._jit import jit
 from .predicates import orient2d
+from .refine import min_angle_sin2
 from .topology import OK, corner_of, prv
 
 
@@ -67,13 +68,7 @@ def shape_measures(ax, ay, bx, by, cx, cy):
     s1 = math.sqrt(l1)
     s2 = math.sqrt(l2)
     gamma = 4.0 * d * d / ((s0 + s1 + s2) * s0 * s1 * s2)
-    if l0 <= l1 and l0 <= l2:
-        den = l1 * l2
-    elif l1 <= l2:
-        den = l0 * l2
-    else:
-        den = l0 * l1
-    return gamma, d * d / den
+    return gamma, min_angle_sin2(ax, ay, bx, by, cx, cy)
 
 
 @jit
