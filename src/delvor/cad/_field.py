@@ -24,7 +24,7 @@ from ..kernel._jit import jit
 __all__ = ["ConeField"]
 
 
-@jit
+@jit(allocates=True)
 def _propagate(bx, by, bh, alpha, x0, y0, dx, dy, nx, ny, cap):
     """Label each grid node with the boundary node whose cone is lowest there (raster sweeps until stable)."""
     lab = np.full(ny * nx, -1, dtype=np.int64)
@@ -108,7 +108,7 @@ def _cone_at(x, y, lab, x0, y0, dx, dy, bx, by, bh, alpha, cap, floor_):
     return max(best, floor_)
 
 
-@jit
+@jit(allocates=True)
 def _query(px, py, lab, x0, y0, dx, dy, bx, by, bh, alpha, cap, floor_):
     out = np.empty(px.shape[0])
     for q in range(px.shape[0]):
@@ -116,7 +116,7 @@ def _query(px, py, lab, x0, y0, dx, dy, bx, by, bh, alpha, cap, floor_):
     return out
 
 
-@jit
+@jit(allocates=True)
 def _query_grid(xs, ys, lab, x0, y0, dx, dy, bx, by, bh, alpha, cap, floor_):
     """:func:`_query` at the nodes of the grid ``xs`` x ``ys`` (``out[j, i]`` at ``(xs[i], ys[j])``), without
     the points' arrays."""

@@ -124,7 +124,7 @@ def feature_distances(p, nrm, off, edge, verts, close, best):
                 best[a] = d_best
 
 
-@jit
+@jit(allocates=True)
 def cone_envelope(x, y, h, alpha):
     """``min_j (h_j + alpha |p_i - p_j|)`` at every point ``p_i`` of the set itself (exact).
 
@@ -199,7 +199,7 @@ def cone_envelope(x, y, h, alpha):
     return out
 
 
-@jit
+@jit(allocates=True)
 def quarter_sources(s, h, off):
     """Points every quarter of the size along each edge ``[a, b)`` of ``off`` (arc lengths ``s`` and sizes
     ``h`` on its grid): the nodes :func:`delvor.cad.edges.place_nodes` would place for ``h / 4``, found in
@@ -262,7 +262,7 @@ def interp_pieces(x, xoff, xp, fp, poff, out):
                     out[i, col] = slope * (v - xp[j]) + fp[j, col]
 
 
-@jit
+@jit(allocates=True)
 def place_pieces(s, h, off, n_min):
     """:func:`delvor.cad.edges.place_nodes` for every edge ``[a, b)`` of ``off`` at once, with the same
     operations: ``N(s)`` by the trapezoidal rule, ``max(n_min, ceil(N(L)))`` segments, the nodes at

@@ -69,9 +69,16 @@ def _drop_stale_cache() -> None:
 _drop_stale_cache()
 
 
-def jit(*args, **kwargs):
-    """``numba.njit`` with delvor's options; usable bare (``@jit``) or with extra options."""
-    options = {**_OPTIONS, **kwargs}
+def jit(*args, allocates: bool = False, **kwargs):
+    """``numba.njit`` with delvor's options; usable bare (``@jit``) or with extra options.
+
+    A function that creates arrays says so with ``allocates=True``; every other one is compiled without
+    numba's reference counting (``_nrt=False``): it only reads and writes arrays it is given, and the
+    atomic reference-count updates that numba otherwise makes on every array argument at each call (a
+    callee that LLVM does not inline increments and decrements each one) cost more than the work of the
+    small kernels that the insertion loop calls millions of times.
+    """
+    options = {**_OPTIONS, "_nrt": allocates, **kwargs}
     if len(args) == 1 and callable(args[0]) and not kwargs:
         return numba.njit(**options)(args[0])
     return numba.njit(*args, **options)

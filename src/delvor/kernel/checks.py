@@ -30,7 +30,7 @@ _NEXT = np.array([1, 2, 0])
 # compiled sign loops
 
 
-@jit
+@jit(allocates=True)
 def _orient_signs(p, t):
     m = t.shape[0]
     out = np.empty(m, dtype=np.int8)
@@ -43,7 +43,7 @@ def _orient_signs(p, t):
     return out
 
 
-@jit
+@jit(allocates=True)
 def _incircle_signs(p, t, tri, opp):
     n = tri.shape[0]
     out = np.empty(n, dtype=np.int8)

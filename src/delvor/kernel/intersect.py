@@ -194,7 +194,7 @@ def _prime_at_least(v):
         p += 2
 
 
-@jit
+@jit(allocates=True)
 def find_intersection(pts, seg):
     """The lexicographically lowest pair ``(i, j)``, ``i < j``, of segments that meet, or ``(-1, -1)``.
 
@@ -366,7 +366,7 @@ def find_intersection(pts, seg):
     return -1, -1
 
 
-@jit
+@jit(allocates=True)
 def find_duplicate(pts):
     """The pair ``(i, j)``, ``i < j``, of nodes with equal coordinates and the lowest ``j``, or (-1, -1)."""
     n = pts.shape[0]
@@ -426,7 +426,7 @@ def first_collinear_loop(pts, loop_offsets):
     return -1
 
 
-@jit
+@jit(allocates=True)
 def loop_orientations(pts, loop_offsets):
     """+1 for every counter-clockwise loop, -1 for clockwise ones (loops must be simple).
 
@@ -460,7 +460,7 @@ def _crosses_ray(ax, ay, bx, by, px, py):
     return (by > ay and o > 0.0) or (by < ay and o < 0.0)
 
 
-@jit
+@jit(allocates=True)
 def locate_points(pts, seg, seg_loop, qx, qy, qloop):
     """Even-odd location of query points: ``(in_first, in_others)``, two int64 arrays of 0 / 1.
 
@@ -547,7 +547,7 @@ def locate_points(pts, seg, seg_loop, qx, qy, qloop):
     return in_first, in_others
 
 
-@jit
+@jit(allocates=True)
 def loop_parities(pts, seg, seg_loop, nloops, px, py):
     """Parity of the crossings of the ray from (px, py) towards +x with every loop (int64 array).
 
@@ -560,7 +560,7 @@ def loop_parities(pts, seg, seg_loop, nloops, px, py):
     return out
 
 
-@jit
+@jit(allocates=True)
 def loop_areas(pts, loop_offsets):
     """Signed shoelace area of every loop (> 0 counter-clockwise), relative to each loop's first node."""
     nloops = loop_offsets.shape[0] - 1

@@ -75,7 +75,7 @@ def bounding_box(P, n):
     return xmin, ymin, xmax, ymax
 
 
-@jit
+@jit(allocates=True)
 def hilbert_keys(P, n):
     """Hilbert-curve keys (65536 x 65536 grid over the bounding box) of the first ``n`` points."""
     xmin, ymin, xmax, ymax = bounding_box(P, n)
@@ -115,7 +115,7 @@ def insertion_order(points: np.ndarray, seed: int = 0) -> np.ndarray:
     return np.concatenate(order) if order else perm
 
 
-@jit
+@jit(allocates=True)
 def spatial_renumber(P, T, N, C, VT, H, first, n_points, high, cnt):
     """Renumber nodes ``first`` .. ``n_points - 1`` along a Hilbert curve and the live elements by their
     smallest new corner, in place: neighbouring nodes and elements end up near each other in memory,

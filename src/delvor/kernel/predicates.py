@@ -459,7 +459,7 @@ def _limbs_normalize(acc):
         carry = v >> _LIMB_BITS
 
 
-@jit
+@jit(allocates=True)
 def _bigint_determinant(vals, factors, signs):
     """Exact determinant of the monomial table over the coordinates ``vals``, as an approximate double.
 
@@ -555,7 +555,7 @@ def _bigint_determinant(vals, factors, signs):
     return _finish(sign * approx, _LIMB_BITS * lowest + base)
 
 
-@jit
+@jit(allocates=True)
 def _orient2d_bigint(ax, ay, bx, by, cx, cy):
     """Stage 3 of :func:`orient2d`: exact integer evaluation for any finite input.
 
@@ -573,7 +573,7 @@ def _orient2d_bigint(ax, ay, bx, by, cx, cy):
     return _bigint_determinant(vals, _ORIENT_MONOMIALS, _ORIENT_SIGNS)
 
 
-@jit
+@jit(allocates=True)
 def _incircle_bigint(ax, ay, bx, by, cx, cy, dx, dy):
     """Stage 3 of :func:`incircle`: exact integer evaluation for any finite input.
 
@@ -598,7 +598,7 @@ def _incircle_bigint(ax, ay, bx, by, cx, cy, dx, dy):
 # stage 2: exact expansion arithmetic
 
 
-@jit
+@jit(allocates=True)
 def _orient2d_exact(ax, ay, bx, by, cx, cy):
     """Exact :func:`orient2d` (stages 2 and 3), for inputs the filter cannot decide.
 
@@ -637,7 +637,7 @@ def _orient2d_exact(ax, ay, bx, by, cx, cy):
     return _finish(w[out + n - 1], -2 * s)
 
 
-@jit
+@jit(allocates=True)
 def _incircle_exact(ax, ay, bx, by, cx, cy, dx, dy):
     """Exact :func:`incircle` (stages 2 and 3), for inputs the filter cannot decide.
 

@@ -182,7 +182,7 @@ def new_state_arrays(cap_points: int, cap_triangles: int):
     return P, T, N, C, VT, H
 
 
-@jit
+@jit(allocates=True)
 def compact_elements(T, N, high):
     """The live elements (T[j, 0] >= 0) renumbered 0, 1, ... in slot order: (KLM, NEXT) as new arrays."""
     new_id = np.full(high, -1, dtype=np.int64)
