@@ -301,3 +301,286 @@ def place_pieces(s, h, off, n_min):
         out[c] = s[a]
         out[c + n] = s[b - 1]
     return start, out
+
+
+@jit
+def _linspace_into(stop, num, out, at):
+    """``out[at:at + num] = np.linspace(0.0, stop, num)`` with numpy's operations (``i * step + 0.0``, the
+    last point ``stop`` itself; ``(i / div) * delta`` when the step underflows to zero)."""
+    div = num - 1
+    delta = stop - 0.0
+    if div > 0:
+        step = delta / div
+        for i in range(num):
+            if step == 0.0:
+                out[at + i] = (i / div) * delta + 0.0
+            else:
+                out[at + i] = i * step + 0.0
+        out[at + num - 1] = stop
+    else:
+        for i in range(num):
+            out[at + i] = i * delta + 0.0
+
+
+@jit(allocates=True)
+def fine_edge_grids(length, line, gs, gkappa, goff, step, target, angle, deviation):
+    """The fine grids of all edges and their raw sizes (:func:`delvor.cad.edges.fine_grid` and
+    :func:`delvor.cad.edges.curvature_size` edge by edge, with the same operations): ``np.linspace(0, L, m)``
+    with ``m = min(8193, max(9, ceil(L / step) + 1))``, merged with the edge's geometric grid
+    ``gs[goff[k]:goff[k + 1]]`` (``np.union1d``) unless it is a line; the size there is the edge's
+    ``target``, lowered on a curved edge by ``angle * R`` (``angle > 0``) and
+    ``2 sqrt(d (2 R - d))``, ``d = min(deviation, R)`` (``deviation > 0``), with the curvature ``1 / R``
+    interpolated on the geometric grid (np.interp's rule). Returns the offsets, the grids and the sizes."""
+    n_e = length.shape[0]
+    m = np.empty(n_e, dtype=np.int64)
+    cap = 0
+    for k in range(n_e):
+        m[k] = min(8193, max(9, math.ceil(length[k] / step) + 1))
+        cap += m[k]
+        if not line[k]:
+            cap += goff[k + 1] - goff[k]
+    s = np.empty(cap)
+    off = np.zeros(n_e + 1, dtype=np.int64)
+    lin = np.empty(8193)
+    at = 0
+    for k in range(n_e):
+        num = m[k]
+        if line[k]:
+            _linspace_into(length[k], num, s, at)
+            at += num
+            off[k + 1] = at
+            continue
+        _linspace_into(length[k], num, lin, 0)
+        a = goff[k]
+        b = goff[k + 1]
+        ordered = True
+        for j in range(a + 1, b):
+            if gs[j] < gs[j - 1]:
+                ordered = False
+        if ordered:  # merge two sorted runs, keeping the first of equal values (np.unique's rule)
+            i = 0
+            j = a
+            start = at
+            while i < num or j < b:
+                if j >= b or (i < num and lin[i] <= gs[j]):
+                    v = lin[i]
+                    i += 1
+                else:
+                    v = gs[j]
+                    j += 1
+                if at == start or v != s[at - 1]:
+                    s[at] = v
+                    at += 1
+        else:  # pragma: no cover - geometric grids are increasing
+            both = np.sort(np.concatenate((lin[:num], gs[a:b])))
+            start = at
+            for v in both:
+                if at == start or v != s[at - 1]:
+                    s[at] = v
+                    at += 1
+        off[k + 1] = at
+    s = s[:at].copy()
+    h = np.empty(at)
+    for k in range(n_e):
+        a = off[k]
+        b = off[k + 1]
+        if line[k]:
+            for i in range(a, b):
+                h[i] = target[k]
+            continue
+        c = goff[k]
+        d = goff[k + 1]
+        j = c
+        for i in range(a, b):
+            v = s[i]
+            while j < d - 1 and gs[j + 1] <= v:
+                j += 1
+            if j == d - 1 or gs[j] == v:
+                kappa = gkappa[j]
+            else:
+                slope = (gkappa[j + 1] - gkappa[j]) / (gs[j + 1] - gs[j])
+                kappa = slope * (v - gs[j]) + gkappa[j]
+            radius = 1.0 / kappa if kappa > 0 else np.inf
+            x = np.inf
+            if angle > 0:
+                x = min(x, angle * radius)
+            if deviation > 0:
+                dd = min(deviation, radius)
+                x = min(x, 2.0 * math.sqrt(dd * (2.0 * radius - dd)))
+            h[i] = min(target[k], x)
+    return off, s, h
+
+
+@jit(allocates=True)
+def feature_samples(slot, step, length, gs, gxyz, goff):
+    """The boundary samples of :func:`delvor.cad.faces.feature_limits` for many oriented edges at once:
+    edge ``slot[r]`` (of length ``length[slot[r]]``) at ``m = min(4097, max(3, ceil(L / step[r]) + 1))``
+    equal steps (np.linspace's points, ``j * (L / (m - 1))``, the last ``L``), placed on the chords of its
+    geometric grid (np.interp's rule). Returns the offsets of each record's samples, their arc lengths and
+    their points."""
+    n = slot.shape[0]
+    off = np.zeros(n + 1, dtype=np.int64)
+    for r in range(n):
+        x = math.ceil(length[slot[r]] / step[r]) + 1.0
+        off[r + 1] = off[r] + int(min(4097.0, max(3.0, x)))
+    s = np.empty(off[n])
+    xyz = np.empty((off[n], 3))
+    for r in range(n):
+        a = off[r]
+        b = off[r + 1]
+        total = length[slot[r]]
+        d = total / (b - a - 1)
+        for j in range(b - a):
+            s[a + j] = j * d
+        s[b - 1] = total
+        c = goff[slot[r]]
+        e = goff[slot[r] + 1]
+        j = c
+        for i in range(a, b):
+            v = s[i]
+            while j < e - 1 and gs[j + 1] <= v:
+                j += 1
+            for col in range(3):
+                if j == e - 1 or gs[j] == v:
+                    xyz[i, col] = gxyz[j, col]
+                else:
+                    slope = (gxyz[j + 1, col] - gxyz[j, col]) / (gs[j + 1] - gs[j])
+                    xyz[i, col] = slope * (v - gs[j]) + gxyz[j, col]
+    return off, s, xyz
+
+
+@jit(allocates=True)
+def feature_apply(p, s, off, face_off, rev, loop, edge, verts, slot, reach, feature, fine_s, fine_off, raw):
+    """The rest of :func:`delvor.cad.faces.feature_limits` for the faces ``[face_off[f], face_off[f + 1])`` of
+    records (oriented edges: ``rev``, ``loop`` within the face, CAD ``edge``, merged end vertices ``verts``,
+    fine-grid ``slot``), sampled at ``p[off[r]:off[r + 1]]`` (2D, in the face's frame; arc lengths ``s``):
+    each loop's orientation from its signed area, inward normals, pairs of records within ``reach[f]``,
+    the distances across the face, and ``feature * d`` interpolated on the fine grid of each edge that got a
+    finite one (np.interp's rule) lowering ``raw`` there."""
+    nrm = np.empty_like(p)
+    best = np.full(p.shape[0], np.inf)  # every sample belongs to one face: one array serves them all
+    for f in range(face_off.shape[0] - 1):
+        r0 = face_off[f]
+        r1 = face_off[f + 1]
+        nr = r1 - r0
+        n_loops = 0
+        for r in range(r0, r1):
+            n_loops = max(n_loops, loop[r] + 1)
+        # the signed area of each loop (shoelace over its records' samples in traversal order)
+        area = np.zeros(n_loops)
+        for li in range(n_loops):
+            cnt = 0
+            for r in range(r0, r1):
+                if loop[r] == li:
+                    cnt += off[r + 1] - off[r]
+            ring = np.empty((cnt, 2))
+            c = 0
+            for r in range(r0, r1):
+                if loop[r] != li:
+                    continue
+                for q in range(off[r + 1] - off[r]):
+                    i = off[r + 1] - 1 - q if rev[r] else off[r] + q
+                    ring[c, 0] = p[i, 0]
+                    ring[c, 1] = p[i, 1]
+                    c += 1
+            s1 = 0.0
+            s2 = 0.0
+            for i in range(cnt):
+                j = i + 1 if i + 1 < cnt else 0
+                s1 += ring[i, 0] * ring[j, 1]
+                s2 += ring[j, 0] * ring[i, 1]
+            area[li] = 0.5 * (s1 - s2)
+        outer = 0
+        for li in range(1, n_loops):
+            if abs(area[li]) > abs(area[outer]):
+                outer = li
+        flip = np.empty(nr)
+        for k in range(nr):
+            r = r0 + k
+            li = loop[r]
+            left = (area[li] > 0) if li == outer else (area[li] < 0)
+            flip[k] = (-1.0 if rev[r] else 1.0) * (1.0 if left else -1.0)
+        loff = off[r0 : r1 + 1]
+        boundary_normals(p, loff, flip, nrm)
+        lo = np.empty((nr, 2))
+        hi = np.empty((nr, 2))
+        for k in range(nr):
+            for col in range(2):
+                a = p[loff[k], col]
+                b = a
+                for i in range(loff[k] + 1, loff[k + 1]):
+                    a = min(a, p[i, col])
+                    b = max(b, p[i, col])
+                lo[k, col] = a
+                hi[k, col] = b
+        close = np.empty((nr, nr), dtype=np.bool_)
+        for i in range(nr):
+            for j in range(nr):
+                gx = max(0.0, max(lo[i, 0] - hi[j, 0], lo[j, 0] - hi[i, 0]))
+                gy = max(0.0, max(lo[i, 1] - hi[j, 1], lo[j, 1] - hi[i, 1]))
+                close[i, j] = math.hypot(gx, gy) < reach[f]
+        feature_distances(p, nrm, loff, edge[r0:r1], verts[r0:r1], close, best)
+        for k in range(nr):
+            r = r0 + k
+            a = off[r]
+            b = off[r + 1]
+            hit = False
+            for i in range(a, b):
+                if np.isfinite(feature * best[i]):
+                    hit = True
+            if not hit:
+                continue
+            c = fine_off[slot[r]]
+            d = fine_off[slot[r] + 1]
+            j = a
+            for i in range(c, d):
+                v = fine_s[i]
+                while j < b - 1 and s[j + 1] <= v:
+                    j += 1
+                fj = feature * best[j]
+                if not np.isfinite(fj):
+                    fj = 1e300
+                if j == b - 1 or s[j] == v:
+                    val = fj
+                else:
+                    fk = feature * best[j + 1]
+                    if not np.isfinite(fk):
+                        fk = 1e300
+                    slope = (fk - fj) / (s[j + 1] - s[j])
+                    val = slope * (v - s[j]) + fj
+                if val > 1e299:
+                    val = np.inf
+                raw[i] = min(raw[i], val)
+
+
+@jit(allocates=True)
+def cross_face_pass(grid, index, sizes, off, gs, g2d, goff, alpha, h_min):
+    """One face of :func:`delvor.cad.faces.cross_face_limits` with the same operations: its boundary sizes
+    ``sizes[index]`` on its edges' fine grids (``grid``, pieces ``off``); unless they are all within the
+    margin of each other, sources every quarter size (:func:`quarter_sources`), placed on the chords of the
+    edges' geometric grids (``gs``, 2D points ``g2d``, pieces ``goff``; np.interp's rule), the exact cone
+    envelope there (:func:`cone_envelope`) at least ``h_min``. Returns the sources' offsets per edge, their
+    arc lengths, the limits there and whether each edge is lowered by more than the margin (all empty when
+    nothing can be)."""
+    n = index.shape[0]
+    h = np.empty(n)
+    lo = np.inf
+    hi = -np.inf
+    for i in range(n):
+        h[i] = sizes[index[i]]
+        lo = min(lo, h[i])
+        hi = max(hi, h[i])
+    n_e = off.shape[0] - 1
+    if n == 0 or lo >= hi * (1.0 - 1e-3):
+        return np.zeros(1, dtype=np.int64), np.empty(0), np.empty(0), np.zeros(0, dtype=np.bool_)
+    start, qs, qh = quarter_sources(grid, h, off)
+    qxy = np.empty((qs.shape[0], 2))
+    interp_pieces(qs, start, gs, g2d, goff, qxy)
+    env = cone_envelope(qxy[:, 0].copy(), qxy[:, 1].copy(), qh, alpha)
+    lowered = np.zeros(n_e, dtype=np.bool_)
+    for k in range(n_e):
+        for i in range(start[k], start[k + 1]):
+            env[i] = max(env[i], h_min)
+            if env[i] < qh[i] * (1.0 - 1e-3):
+                lowered[k] = True
+    return start, qs, env, lowered

@@ -33,7 +33,15 @@ from ..errors import InvalidFace, InvalidInput, InvalidSize, NonManifold, NoPlan
 from ..surface import SkippedFace, SurfaceMesh
 from . import occ
 from .edges import EdgeSampling, SizingOptions, edge_geometry
-from .faces import cross_face_limits, face_loops, feature_limits, loop_nodes, signed_area, where
+from .faces import (
+    apply_feature_limits,
+    cross_face_limits,
+    face_loops,
+    loop_nodes,
+    prepare_cross_face,
+    signed_area,
+    where,
+)
 from .parallel import FaceTask, check_executor, check_progress, run_faces
 
 __all__ = ["mesh", "to_shape", "NonManifold"]
@@ -354,15 +362,12 @@ def mesh(
             targets[e] = min([face_h.get(f, opts.size) for f in maps.edge_faces[e]] or [opts.size])
     sampling = EdgeSampling(geoms, targets, opts)
     if opts.feature > 0:
-        for fl in loops.values():
-            es = [e for lp in fl.loops for e, _ in lp]
-            reach = max(targets[e] for e in es) if es else opts.size
-            for e, lim in feature_limits(fl, geoms, sampling, vertex_of, opts, reach).items():
-                sampling.limit(e, lim)
+        apply_feature_limits(list(loops.values()), geoms, sampling, vertex_of, opts, targets)
     sampling.finish(vertex_of)
     # grade the boundary sizes across each face too (and so from face to face over shared edges)
     passes = 0
     caches: dict[int, dict] = {f: {} for f in loops}
+    prepare_cross_face(list(loops.values()), sampling, list(caches.values()))
     dirty = set(loops)  # faces whose boundary sizes may have changed
     for passes in range(1, 6):  # noqa: B007 - the count is reported in info
         changed: set[int] = set()

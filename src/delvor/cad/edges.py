@@ -291,31 +291,37 @@ class EdgeSampling:
         self.targets = targets
         self.edges = sorted(geoms)
         self.slot = {e: k for k, e in enumerate(self.edges)}
-        grids = [fine_grid(geoms[e], opts) for e in self.edges]
-        self.off = np.zeros(len(grids) + 1, dtype=np.int64)
-        np.cumsum([len(g) for g in grids], out=self.off[1:])
-        self.s = np.concatenate(grids) if grids else np.empty(0)
-        self.raw = np.empty_like(self.s)
+        gl = [geoms[e] for e in self.edges]
+        self.length = np.array([g.length for g in gl], dtype=np.float64)
+        # the geometric grids of all edges, flat (arc lengths, points; edges[k] owns [goff[k], goff[k + 1]))
+        self.goff = np.zeros(len(gl) + 1, dtype=np.int64)
+        np.cumsum([len(g.s) for g in gl], out=self.goff[1:])
+        self.gs = np.concatenate([g.s for g in gl]) if gl else np.empty(0)
+        self.gxyz = np.concatenate([g.xyz for g in gl]) if gl else np.empty((0, 3))
+        gkappa = np.concatenate([g.kappa for g in gl]) if gl else np.empty(0)
+        # the fine grids (fine_grid) and the raw sizes on them (the target and curvature_size), in one pass
+        self.off, self.s, self.raw = _sizing.fine_edge_grids(
+            self.length,
+            np.array([g.kind == "line" for g in gl], dtype=np.bool_).reshape(-1),
+            self.gs,
+            gkappa,
+            self.goff,
+            0.25 * opts.min_size,
+            np.array([targets[e] for e in self.edges], dtype=np.float64).reshape(-1),
+            -1.0 if opts.angle is None else float(opts.angle),
+            -1.0 if opts.deviation is None else float(opts.deviation),
+        )
         self.sizes = np.empty_like(self.s)
         self.grid: dict[int, np.ndarray] = {}
         self.h: dict[int, np.ndarray] = {}
         self.final: dict[int, np.ndarray] = {}
+        bounds = self.off.tolist()
         for k, e in enumerate(self.edges):
-            a, b = self.off[k], self.off[k + 1]
-            g = geoms[e]
+            a, b = bounds[k], bounds[k + 1]
             self.grid[e] = self.s[a:b]
             self.h[e] = self.raw[a:b]
             self.final[e] = self.sizes[a:b]
-            if g.kind == "line":
-                self.h[e][:] = targets[e]
-            else:
-                self.h[e][:] = np.minimum(targets[e], curvature_size(g, grids[k], opts))
-        self.length = np.array([geoms[e].length for e in self.edges], dtype=np.float64)
-        # the geometric grids of all edges, flat (arc lengths, points; edges[k] owns [goff[k], goff[k + 1]))
-        self.goff = np.zeros(len(self.edges) + 1, dtype=np.int64)
-        np.cumsum([len(geoms[e].s) for e in self.edges], out=self.goff[1:])
-        self.gs = np.concatenate([geoms[e].s for e in self.edges]) if self.edges else np.empty(0)
-        self.gxyz = np.concatenate([geoms[e].xyz for e in self.edges]) if self.edges else np.empty((0, 3))
+        self._ends_cache = None
 
     def pieces(self, edges, geometric: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """Flat indices of the grids of ``edges`` (in that order, repeats allowed) and their offsets: the fine
@@ -332,10 +338,7 @@ class EdgeSampling:
         """Grade every edge, match sizes at vertices, and return the final size on each grid."""
         alpha = self.opts.alpha
         hmin = self.opts.min_size
-        ends = [self._ends(self.geoms[e], vertex_merge) for e in self.edges]
-        v0 = np.array([a for a, _ in ends], dtype=np.int64).reshape(-1)
-        v1 = np.array([b for _, b in ends], dtype=np.int64).reshape(-1)
-        closed = np.array([self.geoms[e].closed for e in self.edges], dtype=np.bool_).reshape(-1)
+        v0, v1, closed = self._end_arrays(vertex_merge)
         graded = np.empty_like(self.s)
         _sizing.grade_edges(self.s, self.raw, self.off, alpha, hmin, graded)
         # size at each vertex: the smallest asked by its edges there, and the length of a short edge
@@ -355,6 +358,19 @@ class EdgeSampling:
             return []
         hits = np.logical_or.reduceat(mask, self.off[:-1]) & (np.diff(self.off) > 0)
         return [self.edges[k] for k in np.flatnonzero(hits)]
+
+    def _end_arrays(self, merge) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """First and last vertex (merged) of every edge and whether it is closed; kept for the next
+        :meth:`finish` with the same ``merge`` (the passes across faces call it again)."""
+        key = (id(merge), tuple(self.geoms[e].closed for e in self.edges))
+        if self._ends_cache is not None and self._ends_cache[0] == key and self._ends_cache[1] is merge:
+            return self._ends_cache[2]
+        ends = [self._ends(self.geoms[e], merge) for e in self.edges]
+        v0 = np.array([a for a, _ in ends], dtype=np.int64).reshape(-1)
+        v1 = np.array([b for _, b in ends], dtype=np.int64).reshape(-1)
+        closed = np.array([self.geoms[e].closed for e in self.edges], dtype=np.bool_).reshape(-1)
+        self._ends_cache = (key, merge, (v0, v1, closed))
+        return v0, v1, closed
 
     @staticmethod
     def _ends(g: EdgeGeometry, merge) -> tuple[int, int]:

@@ -25,7 +25,9 @@ __all__ = [
     "FaceLoops",
     "face_loops",
     "feature_limits",
+    "apply_feature_limits",
     "cross_face_limits",
+    "prepare_cross_face",
     "loop_nodes",
     "signed_area",
     "cone_size",
@@ -233,41 +235,129 @@ def feature_limits(
     return out
 
 
+def apply_feature_limits(
+    face_loops: list[FaceLoops],
+    geoms: dict[int, EdgeGeometry],
+    sampling,
+    vertex_of: np.ndarray,
+    opts: SizingOptions,
+    targets: dict[int, float],
+) -> None:
+    """:func:`feature_limits` of every face in ``face_loops`` (``reach`` the largest target of its edges),
+    each limit lowering the raw size of its edge in ``sampling`` (:meth:`EdgeSampling.limit`), with the
+    same operations; the faces' samples and distances in two compiled calls instead of some thirty numpy
+    calls a face. (Only the loops' orientations come from a plain sum instead of ``np.dot``: they are
+    signs and a largest area, the same but for degenerate loops.)"""
+    rec_edge: list[int] = []
+    rec_rev: list[bool] = []
+    rec_loop: list[int] = []
+    step: list[float] = []
+    reach: list[float] = []
+    face_off = [0]
+    used: list[FaceLoops] = []
+    for fl in face_loops:
+        recs = [(e, rev, li) for li, loop in enumerate(fl.loops) for e, rev in loop]
+        if len(recs) < 2:
+            continue
+        r = max(targets[e] for e, _, _ in recs)
+        st = max(opts.min_size, 0.125 * r)
+        for e, rev, li in recs:
+            rec_edge.append(e)
+            rec_rev.append(rev)
+            rec_loop.append(li)
+            step.append(st)
+        reach.append(r)
+        face_off.append(len(rec_edge))
+        used.append(fl)
+    if not used:
+        return
+    edge = np.array(rec_edge, dtype=np.int64)
+    slot = np.array([sampling.slot[e] for e in rec_edge], dtype=np.int64)
+    off, s_all, xyz = _sizing.feature_samples(
+        slot, np.array(step), sampling.length, sampling.gs, sampling.gxyz, sampling.goff
+    )
+    # each face's samples into its plane frame (numpy's own projection, as feature_limits does it)
+    p = np.empty((len(s_all), 2))
+    bounds = off.tolist()
+    for k, fl in enumerate(used):
+        a, b = bounds[face_off[k]], bounds[face_off[k + 1]]
+        p[a:b] = fl.frame.to_2d(xyz[a:b].copy())
+    verts = np.full((len(rec_edge), 2), -1, dtype=np.int64)
+    for c, name in enumerate(("v0", "v1")):
+        v = np.array([getattr(geoms[e], name) for e in rec_edge], dtype=np.int64)
+        verts[:, c] = np.where(v >= 0, vertex_of[np.maximum(v, 0)], -1)
+    _sizing.feature_apply(
+        p,
+        s_all,
+        off,
+        np.array(face_off, dtype=np.int64),
+        np.array(rec_rev, dtype=np.bool_),
+        np.array(rec_loop, dtype=np.int64),
+        edge,
+        verts,
+        slot,
+        np.array(reach),
+        float(opts.feature),
+        sampling.s,
+        sampling.off,
+        sampling.raw,
+    )
+
+
 def cross_face_limits(fl: FaceLoops, sampling, opts: SizingOptions, cache: dict) -> dict[int, np.ndarray]:
     """Size limits on the edges of one face from the sizes elsewhere on its boundary, across the face:
     ``h(p) <= h(q) + alpha |p - q|`` for boundary points p, q of the face (a long edge near a refined hole
     gets the hole's grading, as the face's interior will). Returns ``{edge id: limit on the edge's grid}``
     where the limit is lower than the current size somewhere. ``cache`` keeps the face's 2D grid points
-    between calls."""
-    edges = cache.get("edges")
-    if edges is None:
-        edges = cache["edges"] = sorted({e for lp in fl.loops for e, _ in lp})
-        if edges:
-            index, off = sampling.pieces(edges)
-            cache["index"] = index
-            cache["grid"] = sampling.s[index]
-            cache["off"] = off
-            gi, goff = sampling.pieces(edges, geometric=True)
-            cache["chords"] = (sampling.gs[gi], np.ascontiguousarray(fl.frame.to_2d(sampling.gxyz[gi])), goff)
+    between calls (:func:`prepare_cross_face` fills it, for many faces at once)."""
+    if cache.get("edges") is None:
+        prepare_cross_face([fl], sampling, [cache])
+    edges = cache["edges"]
     if not edges:
         return {}
-    h = sampling.sizes[cache["index"]]
-    if h.min() >= h.max() * (1.0 - 1e-3):
-        return {}  # nothing can come out lower by the margin below
-    # sources and probes every quarter size (the cones change little in between), on the chords of the
-    # edges' geometric grids; the exact envelope there
-    start, qs, qh = _sizing.quarter_sources(cache["grid"], h, cache["off"])
     gs, g2d, goff = cache["chords"]
-    qxy = np.empty((len(qs), 2))
-    _sizing.interp_pieces(qs, start, gs, g2d, goff, qxy)
-    env = _sizing.cone_envelope(qxy[:, 0].copy(), qxy[:, 1].copy(), qh, opts.alpha)
-    lim_all = np.maximum(env, opts.min_size)
+    # sources and probes every quarter size (the cones change little in between), on the chords of the
+    # edges' geometric grids; the exact envelope there, in one compiled call
+    start, qs, lim_all, lowered = _sizing.cross_face_pass(
+        cache["grid"], cache["index"], sampling.sizes, cache["off"], gs, g2d, goff, opts.alpha, opts.min_size
+    )
     out = {}
-    lowered = np.logical_or.reduceat(lim_all < qh * (1.0 - 1e-3), start[:-1])
-    for k in np.flatnonzero(lowered):
+    if not lowered.any():
+        return out
+    for k in np.flatnonzero(lowered).tolist():
         a, b = start[k], start[k + 1]
         out[edges[k]] = np.interp(sampling.grid[edges[k]], qs[a:b], lim_all[a:b])
     return out
+
+
+def prepare_cross_face(face_loops: list[FaceLoops], sampling, caches: list[dict]) -> None:
+    """Fill the cache of :func:`cross_face_limits` for each face: its distinct edges (sorted), the flat
+    indices and pieces of their fine grids, and the chords of their geometric grids in the face's frame
+    (gathered for all faces at once, projected face by face)."""
+    per_face = [sorted({e for lp in fl.loops for e, _ in lp}) for fl in face_loops]
+    flat = [e for edges in per_face for e in edges]
+    index, off = sampling.pieces(flat)
+    gi, goff = sampling.pieces(flat, geometric=True)
+    gs_all, gxyz_all = sampling.gs[gi], sampling.gxyz[gi]
+    grid_all = sampling.s[index]
+    off_l, goff_l = off.tolist(), goff.tolist()
+    k = 0
+    for fl, edges, cache in zip(face_loops, per_face, caches):
+        cache["edges"] = edges
+        if not edges:
+            continue
+        k1 = k + len(edges)
+        a, b = off_l[k], off_l[k1]
+        ga, gb = goff_l[k], goff_l[k1]
+        cache["index"] = index[a:b].copy()
+        cache["grid"] = grid_all[a:b].copy()
+        cache["off"] = off[k : k1 + 1] - a
+        cache["chords"] = (
+            gs_all[ga:gb].copy(),
+            np.ascontiguousarray(fl.frame.to_2d(gxyz_all[ga:gb].copy())),
+            goff[k : k1 + 1] - ga,
+        )
+        k = k1
 
 
 # ---------------------------------------------------------------------------------------------------------
