@@ -133,6 +133,10 @@ def _map_shapes(shape: TopoDS_Shape, kind) -> list:
     return [m.FindKey(i) for i in range(1, m.Size() + 1)]
 
 
+def _keys(m) -> list:
+    return [m.FindKey(i) for i in range(1, m.Size() + 1)]
+
+
 def _ancestors(shape: TopoDS_Shape, kind, parent_kind) -> list:
     m = _IndexedDataMap()
     TopExp.MapShapesAndAncestors_s(shape, kind, parent_kind, m)
@@ -167,32 +171,34 @@ class ShapeMaps:
 
     def __init__(self, shape: TopoDS_Shape) -> None:
         self.shape = shape
-        self.faces = [as_face(s) for s in _map_shapes(shape, TopAbs_FACE)]
-        self.edges = [as_edge(s) for s in _map_shapes(shape, TopAbs_EDGE)]
-        self.vertices = [as_vertex(s) for s in _map_shapes(shape, TopAbs_VERTEX)]
+        # one map per kind serves both the list of shapes and the index lookups
         self._face_map = self._index(shape, TopAbs_FACE)
         self._edge_map = self._index(shape, TopAbs_EDGE)
         self._vertex_map = self._index(shape, TopAbs_VERTEX)
+        self.faces = [as_face(s) for s in _keys(self._face_map)]
+        self.edges = [as_edge(s) for s in _keys(self._edge_map)]
+        self.vertices = [as_vertex(s) for s in _keys(self._vertex_map)]
 
         self.edge_faces: list[list[int]] = [[] for _ in self.edges]
+        face_index = self._face_map.FindIndex
         for key, parents in _ancestors(shape, TopAbs_EDGE, TopAbs_FACE):
-            e = self.edge_index(key)
-            seen = self.edge_faces[e]
+            seen = self.edge_faces[self.edge_index(key)]
             for p in parents:
-                f = self.face_index(p)
+                f = face_index(p) - 1
                 if f >= 0 and f not in seen:  # a seam edge lists its face twice
                     seen.append(f)
 
-        ev = np.full((len(self.edges), 2), -1, dtype=np.int64)
-        for i, e in enumerate(self.edges):
-            fwd = e.Oriented(TopAbs_FORWARD)
-            v0 = TopExp.FirstVertex_s(as_edge(fwd))
-            v1 = TopExp.LastVertex_s(as_edge(fwd))
-            if not v0.IsNull():
-                ev[i, 0] = self.vertex_index(v0)
-            if not v1.IsNull():
-                ev[i, 1] = self.vertex_index(v1)
-        self.edge_vertices = ev
+        # first and last vertex of the FORWARD edge: TopExp.FirstVertex / LastVertex without cumulated
+        # orientation read the vertices' own orientations in the edge, whatever the edge's orientation
+        ev = []
+        vertex_index = self._vertex_map.FindIndex
+        first, last = TopExp.FirstVertex_s, TopExp.LastVertex_s
+        for e in self.edges:
+            v0 = first(e)
+            v1 = last(e)
+            ev.append(vertex_index(v0) - 1 if not v0.IsNull() else -1)
+            ev.append(vertex_index(v1) - 1 if not v1.IsNull() else -1)
+        self.edge_vertices = np.array(ev, dtype=np.int64).reshape(len(self.edges), 2)
 
     @staticmethod
     def _index(shape, kind):
@@ -254,8 +260,9 @@ _CURVE_NAMES = {
 
 def surface_type(face) -> str:
     """``"plane"``, ``"cylinder"``, ``"bspline"``, ... (a B-spline or Bezier surface that is flat counts as
-    ``"plane"`` only if OCCT says so: delvor never guesses planarity from a tolerance)."""
-    return _SURFACE_NAMES.get(BRepAdaptor_Surface(face).GetType(), "other")
+    ``"plane"`` only if OCCT says so: delvor never guesses planarity from a tolerance). The adaptor is made
+    without the face's UV bounds: the type does not depend on them."""
+    return _SURFACE_NAMES.get(BRepAdaptor_Surface(face, False).GetType(), "other")
 
 
 def curve_type(adaptor) -> str:
@@ -308,7 +315,9 @@ def face_frame(face) -> FaceFrame:
     The plane's own normal is ``XDirection x YDirection`` (its axis may be left-handed); a REVERSED face has
     the opposite outward normal, and then the y axis is flipped to keep the frame right-handed.
     """
-    pos = BRepAdaptor_Surface(face).Plane().Position()
+    # without the restriction to the face's UV bounds (the plane is the same, and OCCT skips scanning the
+    # wires' pcurves for their box)
+    pos = BRepAdaptor_Surface(face, False).Plane().Position()
     origin = _xyz(pos.Location())
     x = _xyz(pos.XDirection())
     y = _xyz(pos.YDirection())
