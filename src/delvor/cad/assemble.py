@@ -29,7 +29,7 @@ import time
 
 import numpy as np
 
-from ..errors import InvalidFace, InvalidInput, InvalidSize, NonManifold, NoPlanarFaces, TooManyPoints
+from ..errors import CADError, InvalidFace, InvalidInput, InvalidSize, NonManifold, NoPlanarFaces, TooManyPoints
 from ..surface import SkippedFace, SurfaceMesh
 from . import occ
 from .edges import EdgeSampling, SizingOptions, edge_geometry
@@ -392,26 +392,36 @@ def mesh(
     pts = [vxyz[reps]]
     hs = [np.array([sampling.vertex_size.get(v, opts.size) for v in reps])]
     n_next = len(reps)
+    # every edge's nodes at once: its end vertices' nodes, then its interior nodes numbered edge after edge
+    start, s_flat, xyz_flat, h_flat, ok = sampling.sample_all()
+    seg_ids = sampling.edges  # sorted(geoms)
+    gl = [geoms[e] for e in seg_ids]
+    ends = np.array([(g.v0, g.v1) for g in gl], dtype=np.int64).reshape(-1, 2)
+    end_nodes = np.where(ends >= 0, vnode[vertex_of[np.maximum(ends, 0)]], -1)
+    if not ok.all() or (end_nodes < 0).any():
+        for k, e in enumerate(seg_ids):
+            if not ok[k]:
+                raise CADError(f"edge {e}: the curve gave non-finite points")
+            if end_nodes[k, 0] < 0 or end_nodes[k, 1] < 0:  # an edge without vertices (rare)
+                raise InvalidFace(f"edge {e} at {where(gl[k].xyz[0])} has no vertices")
+    interior = np.ones(len(s_flat), dtype=bool)
+    interior[start[:-1]] = False
+    interior[start[1:] - 1] = False
+    nodes_flat = np.empty(len(s_flat), dtype=np.int64)
+    n_inner = int(np.count_nonzero(interior))
+    nodes_flat[interior] = np.arange(n_next, n_next + n_inner)
+    nodes_flat[start[:-1]] = end_nodes[:, 0]
+    nodes_flat[start[1:] - 1] = end_nodes[:, 1]
+    n_next += n_inner
+    pts.append(xyz_flat[interior])
+    hs.append(h_flat[interior])
+    bounds = start.tolist()
     edge_nodes: dict[int, np.ndarray] = {}
     edge_s: dict[int, np.ndarray] = {}
-    seg_list, seg_ids = [], []
-    for e in sorted(geoms):
-        g = geoms[e]
-        sk, inner, hk = sampling.sample(e)
-        k = len(inner)
-        inner_ids = np.arange(n_next, n_next + k)
-        n_next += k
-        pts.append(inner)
-        hs.append(hk[1:-1])
-        a = vnode[vertex_of[g.v0]] if g.v0 >= 0 else -1
-        b = vnode[vertex_of[g.v1]] if g.v1 >= 0 else -1
-        if a < 0 or b < 0:  # an edge without vertices (rare): its ends become its own nodes
-            raise InvalidFace(f"edge {e} at {where(g.xyz[0])} has no vertices")
-        nodes = np.concatenate([[a], inner_ids, [b]]).astype(np.int64)
-        edge_nodes[e] = nodes
-        edge_s[e] = sk
-        seg_list.append(nodes)
-        seg_ids.append(e)
+    for k, e in enumerate(seg_ids):
+        a, b = bounds[k], bounds[k + 1]
+        edge_nodes[e] = nodes_flat[a:b]
+        edge_s[e] = s_flat[a:b]
     timings["edge_sampling"] = time.perf_counter() - t0
 
     # -- 5. faces --------------------------------------------------------------------------------------
@@ -502,7 +512,7 @@ def mesh(
     points = np.concatenate(pts)
     triangles = np.concatenate(tris) if tris else np.empty((0, 3), dtype=np.int64)
     face_ids = np.concatenate(tri_face) if tri_face else np.empty(0, dtype=np.int64)
-    edges, edge_ids = _segments(seg_list, seg_ids)
+    edges, edge_ids = _flat_segments(nodes_flat, start, seg_ids)
     wrap = _wrapper(lib)
     timings["total"] = time.perf_counter() - t_start
     info = dict(
@@ -554,6 +564,16 @@ def _segments(chains: list[np.ndarray], ids: list[int]) -> tuple[np.ndarray, np.
     keep[np.cumsum(counts)[:-1] - 1] = False  # the pairs joining one chain's end to the next one's start
     edges = np.stack([flat[:-1], flat[1:]], axis=1)[keep]
     return edges, np.repeat(np.array(ids, dtype=np.int64), counts - 1)
+
+
+def _flat_segments(flat: np.ndarray, start: np.ndarray, ids: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_segments` of the chains ``flat[start[k]:start[k + 1]]``, chain ``k`` of id ``ids[k]``."""
+    if not len(ids):
+        return np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.int64)
+    keep = np.ones(len(flat) - 1, dtype=bool)
+    keep[start[1:-1] - 1] = False  # the pairs joining one chain's end to the next one's start
+    edges = np.stack([flat[:-1], flat[1:]], axis=1)[keep]
+    return edges, np.repeat(np.array(ids, dtype=np.int64), np.diff(start) - 1)
 
 
 def _face_task(f, frame, kept, points3, h_face, opts, kopts, area) -> FaceTask:

@@ -397,6 +397,27 @@ class EdgeSampling:
             raise CADError(f"edge {e}: the curve gave non-finite points")
         return sk, inner, hk
 
+    def sample_all(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The nodes of every edge at once, what :meth:`sample` gives edge by edge: ``(start, s, xyz, h, ok)``
+        with edge ``edges[k]`` owning ``[start[k], start[k + 1])`` of the flat arc lengths ``s``, points
+        ``xyz`` (ends included: the chords' ends; the interior of a curved edge on its curve) and sizes ``h``,
+        and ``ok[k]`` whether its interior points are all finite."""
+        if getattr(self, "_nodes", None) is None:
+            self._place_all()
+        start, sk, hk, chords = self._nodes
+        xyz = chords.copy()
+        bounds = start.tolist()
+        for k, e in enumerate(self.edges):
+            g = self.geoms[e]
+            a, b = bounds[k], bounds[k + 1]
+            if g.kind != "line" and g.curve is not None and b - a > 2:
+                xyz[a + 1 : b - 1] = g.points_at(sk[a + 1 : b - 1])
+        bad = ~np.isfinite(xyz).all(axis=1)
+        bad[start[:-1]] = False  # the ends are the vertices, not checked here
+        bad[start[1:] - 1] = False
+        ok = ~np.logical_or.reduceat(bad, start[:-1]) if len(bad) else np.ones(len(self.edges), dtype=bool)
+        return start, sk, xyz, hk, ok
+
     def _place_all(self) -> None:
         n_min = np.ones(len(self.edges), dtype=np.int64)
         for k, e in enumerate(self.edges):
