@@ -16,6 +16,14 @@ jitted code is typed as a literal (``Literal[int](0)``): ``f(x, 0)``, ``f(x, 1)`
 compilations of ``f``, each copied into every kernel that calls it. A variable first set to a constant
 (``t = 0`` before a loop) triggers one for the constant as well. Where that would compile a callee
 twice, kernels pass the value as ``np.int64(...)`` / ``np.bool_(...)``.
+
+A call from one compiled function to another that LLVM does not inline passes each array argument as
+all its fields (pointer, sizes, strides: nine values for a 2-D array), which costs more than the work of
+small helpers that take many arrays. The ones on the insertion path with a single caller or a small body
+(``try_node``, ``size_at``, ``grid_size``, ``_push``, the slot stack, ``chain_is_star``,
+``in_circumcircle``) are inlined by numba (``inline="always"``); the larger ones with several callers
+(``walk``, ``remeshing_block``, ``boundary_chain``, ``fan``) stay calls, since inlining copies a callee
+into every caller and lengthens the compilation from an empty cache.
 """
 
 from __future__ import annotations

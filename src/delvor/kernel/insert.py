@@ -30,7 +30,7 @@ CNT_LIVE = 4
 CNT_SIZE = 8
 
 
-@jit
+@jit(inline="always")
 def in_circumcircle(P, T, t, x, y):
     """incircle of triangle ``t`` (counter-clockwise) against (x, y): > 0 strictly inside."""
     a = T[t, 0]
@@ -141,7 +141,7 @@ def boundary_chain(T, N, C, MARK, BLK, n_block, stamp, CA, CB, CO, CC):
     return -1
 
 
-@jit
+@jit(inline="always")
 def alloc_triangle(T, FREE, cnt):
     """A free triangle slot (reused first, else the next never-used one), or -1 when full."""
     if cnt[CNT_FREE] > 0:
@@ -154,7 +154,7 @@ def alloc_triangle(T, FREE, cnt):
     return -1
 
 
-@jit
+@jit(inline="always")
 def release_triangle(T, N, FREE, cnt, t):
     """Put slot ``t`` back on the free stack."""
     T[t, 0] = -1
@@ -167,7 +167,7 @@ def release_triangle(T, N, FREE, cnt, t):
     cnt[CNT_FREE] += 1
 
 
-@jit
+@jit(inline="always")
 def chain_is_star(P, CA, CB, m, x, y):
     """True when every new triangle [x, S_j] would be strictly counter-clockwise."""
     for j in range(m):

@@ -163,7 +163,7 @@ def min_angle_sin2(ax, ay, bx, by, cx, cy):
     return d * d / den
 
 
-@jit
+@jit(inline="always")
 def _push(Q, INQ, qs, t):
     if INQ[t] != 0:
         return
@@ -239,7 +239,7 @@ TRY_SHAPE = 3
 TRY_STAR = 4
 
 
-@jit
+@jit(inline="always")
 def try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ, qs, G, GP, BT, BN, BH, BGT,
              t, xj, yj, rho_min, spacing_factor, walk_limit):
     """Test a prospective node (x_j, y_j) picked for element ``t``; insert it if it passes.

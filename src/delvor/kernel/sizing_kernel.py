@@ -13,7 +13,7 @@ from ._jit import jit
 from .locate import walk
 
 
-@jit
+@jit(inline="always")
 def grid_size(G, GP, x, y):
     """Bilinear interpolation of the background grid at (x, y), clamped to the grid."""
     ny, nx = G.shape
@@ -46,7 +46,7 @@ def area_coordinates(P, a, b, c, x, y):
     return 1.0 - lb - lc, lb, lc
 
 
-@jit
+@jit(inline="always")
 def size_at(G, GP, P, BT, BN, BH, BGT, hint, x, y):
     """Target spacing D at (x, y) and the background element holding it (-1 for a grid size).
 

@@ -1,0 +1,72 @@
+"""The numba options of the kernel (``delvor.kernel._jit``): no reference counting in the functions that do
+not allocate, and the helpers on the insertion path inlined.
+
+numba's reference counting is visible in the generated LLVM IR as calls of ``NRT_incref`` and
+``NRT_decref``; a kernel function compiled with delvor's options must contain none in its own body (its
+callees that allocate, such as the exact predicates' fallbacks, keep theirs). The functions are compiled
+afresh here, without the cache, from their Python source and their options.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numba
+import numpy as np
+import pytest
+
+from delvor.kernel import insert, locate, predicates, refine
+
+
+def _own_body(ir: str, name: str) -> str:
+    """The body of the compiled function ``name`` (numba mangles it as ``_ZN6delvor...<len><name>B...``, its
+    Python wrapper as ``_ZN7cpython...``) in a module's LLVM IR."""
+    tag = f"{len(name)}{name}B"
+    blocks = re.findall(r"^define [^\n]*?@(_ZN6delvor[^(\s]*)\([^\n]*\n(.*?)^}", ir, flags=re.DOTALL | re.MULTILINE)
+    own = [body for mangled, body in blocks if tag in mangled]
+    assert own, f"no definition of {name} in the IR"
+    return "\n".join(own)
+
+
+def _fresh(dispatcher):
+    """The same function compiled by a new dispatcher with the same options, without the cache."""
+    options = {k: v for k, v in dispatcher.targetoptions.items() if k not in ("cache", "nopython")}
+    return numba.njit(**options)(dispatcher.py_func)
+
+
+def _mesh_arrays():
+    P = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    T = np.array([[0, 1, 2], [1, 3, 2]], dtype=np.int64)
+    N = np.array([[-1, 1, -1], [-1, -1, 0]], dtype=np.int64)
+    C = np.zeros((2, 3), dtype=np.uint8)
+    return P, T, N, C
+
+
+@pytest.mark.parametrize("dispatcher", [locate.walk, insert.remeshing_block], ids=lambda d: d.__name__)
+def test_non_allocating_kernel_has_no_reference_counting(dispatcher):
+    assert dispatcher.targetoptions["_nrt"] is False
+    fresh = _fresh(dispatcher)
+    P, T, N, C = _mesh_arrays()
+    if dispatcher is locate.walk:
+        t, code = fresh(P, T, N, C, np.int64(0), 0.9, 0.9, np.int64(10), np.bool_(False))
+        assert (t, code) == (1, 0)
+        name = "walk"
+    else:
+        MARK = np.zeros(2, dtype=np.int64)
+        BLK = np.zeros(10, dtype=np.int64)
+        cnt = np.zeros(8, dtype=np.int64)
+        n = fresh(P, T, N, C, MARK, BLK, cnt, np.int64(0), 0.5, 0.45, np.int64(8))
+        assert n == 2  # (0.5, 0.45) lies in the common circumcircle of both triangles
+        name = "remeshing_block"
+    body = _own_body(fresh.inspect_llvm(fresh.signatures[0]), name)
+    assert "NRT_incref" not in body and "NRT_decref" not in body
+
+
+def test_allocating_kernels_keep_reference_counting():
+    for dispatcher in (locate.hilbert_keys, locate.spatial_renumber, predicates._orient2d_exact):
+        assert dispatcher.targetoptions["_nrt"] is True, dispatcher.__name__
+
+
+def test_insertion_helpers_are_inlined():
+    for dispatcher in (refine.try_node, refine._push, insert.chain_is_star, insert.alloc_triangle):
+        assert dispatcher.targetoptions.get("inline") == "always", dispatcher.__name__
