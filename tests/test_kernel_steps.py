@@ -245,3 +245,17 @@ def test_spatial_renumbering_keeps_the_mesh_and_orders_nodes_along_the_hilbert_c
     assert np.all(np.diff(T.min(axis=1)) >= 0)
     assert all(v in T[ws.VT[v]] for v in range(n))
     assert np.array_equal(ws.H[:n][np.lexsort(P.T)], m.node_size[np.lexsort(m.points.T)])
+
+
+def test_radix_argsort32_is_numpy_stable_argsort():
+    from delvor.kernel.locate import radix_argsort32
+
+    rng = np.random.default_rng(7)
+    for keys in (
+        rng.integers(0, 2**32, 5000),
+        rng.integers(0, 40, 5000),  # many ties: the order among equal keys is the input order
+        np.array([2**32 - 1, 0, 2**31, 2**32 - 1, 0], dtype=np.int64),
+        np.zeros(0, dtype=np.int64),
+    ):
+        keys = keys.astype(np.int64)
+        assert np.array_equal(radix_argsort32(keys), np.argsort(keys, kind="stable"))

@@ -157,7 +157,7 @@ def recover_segments(P, T, N, C, VT, EL, ER, SEG, limit):
     return OK, -1, -1
 
 
-@jit
+@jit(inline="always")
 def is_locally_delaunay(P, T, N, t, i):
     """True when side ``i`` of ``t`` passes the empty-circle test against the apex of its neighbour.
 

@@ -91,6 +91,29 @@ def hilbert_keys(P, n):
     return keys
 
 
+@jit(allocates=True)
+def radix_argsort32(keys):
+    """Stable argsort of keys in [0, 2**32) (the Hilbert keys): four counting passes of 8 bits, the same
+    order as ``np.argsort(keys, kind="stable")`` in a fraction of a comparison sort's time."""
+    n = keys.shape[0]
+    order = np.arange(n)
+    tmp = np.empty(n, dtype=np.int64)
+    count = np.empty(257, dtype=np.int64)
+    for shift in range(0, 32, 8):
+        count[:] = 0
+        for i in range(n):
+            count[((keys[i] >> shift) & 255) + 1] += 1
+        for b in range(256):
+            count[b + 1] += count[b]
+        for i in range(n):
+            k = order[i]
+            b = (keys[k] >> shift) & 255
+            tmp[count[b]] = k
+            count[b] += 1
+        order, tmp = tmp, order
+    return order
+
+
 def insertion_order(points: np.ndarray, seed: int = 0) -> np.ndarray:
     """Biased randomized insertion order (BRIO): rounds of doubling size, each sorted along a Hilbert curve.
 
@@ -130,7 +153,7 @@ def spatial_renumber(P, T, N, C, VT, H, first, n_points, high, cnt):
     new_of = np.arange(n_points)
     if m_nodes > 1:
         keys = hilbert_keys(P[first:n_points], m_nodes)
-        order = np.argsort(keys, kind="mergesort")
+        order = radix_argsort32(keys)
         Pc = P[first:n_points].copy()
         Hc = H[first:n_points].copy()
         for k in range(m_nodes):

@@ -32,7 +32,7 @@ def shape_gamma(ax, ay, bx, by, cx, cy):
     return 4.0 * d * d / den  # 16 (d/2)^2 / den
 
 
-@jit
+@jit(inline="always")
 def star(T, N, VT, v, RING, limit):
     """The triangles around interior node ``v`` in counter-clockwise order, in RING; their count, or -1
     when ``v`` is on the boundary (the rotation meets -1) or the rotation does not close."""
@@ -79,7 +79,7 @@ def cache_shapes(P, T, high, TG, TS):
             _cache_shape(P, T, t, TG, TS)
 
 
-@jit
+@jit(inline="always")
 def _cache_shape(P, T, t, TG, TS):
     a = T[t, 0]
     b = T[t, 1]

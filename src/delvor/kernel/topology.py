@@ -40,7 +40,7 @@ def prv(i):
     return i - 1 if i > 0 else 2
 
 
-@jit
+@jit(inline="always")
 def side_to(N, t, u):
     """Index of the side of ``t`` across which ``u`` lies, or -1."""
     for i in range(3):
@@ -49,7 +49,7 @@ def side_to(N, t, u):
     return -1
 
 
-@jit
+@jit(inline="always")
 def side_with(T, t, a, b):
     """Index of the side of ``t`` running from node ``a`` to node ``b``, or -1."""
     for i in range(3):
@@ -58,7 +58,7 @@ def side_with(T, t, a, b):
     return -1
 
 
-@jit
+@jit(inline="always")
 def corner_of(T, t, v):
     """Index of corner ``v`` in triangle ``t``, or -1."""
     for k in range(3):
@@ -67,7 +67,7 @@ def corner_of(T, t, v):
     return -1
 
 
-@jit
+@jit(inline="always")
 def relink(N, outer, old, new):
     """Make the side of ``outer`` that faced ``old`` face ``new`` (no-op for ``outer == -1``)."""
     if outer >= 0:
@@ -118,7 +118,7 @@ def find_edge(T, N, VT, a, b, limit):
     return -1, -1
 
 
-@jit
+@jit(inline="always")
 def flip(T, N, C, VT, t, i):
     """Flip side ``i`` of triangle ``t`` with its neighbour ``u``; returns ``u``.
 
