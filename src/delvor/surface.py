@@ -8,7 +8,86 @@ import numpy as np
 
 from .mesh2d import MeshConversions, Quality, _readonly, summarize_quality
 
-__all__ = ["SurfaceMesh", "SkippedFace"]
+__all__ = ["SurfaceMesh", "SkippedFace", "LazyShapes"]
+
+
+class LazyShapes(dict):
+    """A dict of CAD objects whose values are wrapped on first use: ``wrap(value)`` (an OCP shape into a
+    build123d / CadQuery object, some tens of microseconds each) when a value is first read, once.
+
+    Reading an item (``[]``, ``get``) wraps that item alone; anything that sees every value (``values``,
+    ``items``, comparison, copying, pickling, ``repr``) or changes the dict wraps them all first, so the
+    dict behaves as one whose values were wrapped from the start.
+    """
+
+    def __init__(self, raw: dict, wrap) -> None:
+        super().__init__(raw)
+        self._wrap = wrap
+        self._raw = set(raw)  # keys whose values are not wrapped yet
+
+    def _one(self, key):
+        value = dict.__getitem__(self, key)
+        if key in self._raw:
+            value = self._wrap(value)
+            dict.__setitem__(self, key, value)
+            self._raw.discard(key)
+        return value
+
+    def _all(self) -> None:
+        for key in list(self._raw):
+            self._one(key)
+
+    def __getitem__(self, key):
+        return self._one(key)
+
+    def get(self, key, default=None):
+        return self._one(key) if key in self else default
+
+    def __iter__(self):  # defined here so that dict(x) and {**x} go through __getitem__
+        return dict.__iter__(self)
+
+    def values(self):
+        self._all()
+        return dict.values(self)
+
+    def items(self):
+        self._all()
+        return dict.items(self)
+
+    def __eq__(self, other):
+        self._all()
+        return dict.__eq__(self, other)
+
+    def __ne__(self, other):
+        self._all()
+        return dict.__ne__(self, other)
+
+    __hash__ = None
+
+    def __repr__(self) -> str:
+        self._all()
+        return dict.__repr__(self)
+
+    def copy(self) -> dict:
+        self._all()
+        return dict(dict.items(self))
+
+    def __reduce__(self):
+        self._all()
+        return (dict, (dict(dict.items(self)),))
+
+    def _mutating(name):  # a helper run while the class body is built
+        def method(self, *args, **kwargs):
+            self._all()
+            return getattr(dict, name)(self, *args, **kwargs)
+
+        method.__name__ = name
+        return method
+
+    for _name in ("__setitem__", "__delitem__", "pop", "popitem", "setdefault", "update", "clear", "__ior__",
+                  "__or__", "__ror__"):
+        locals()[_name] = _mutating(_name)
+    del _name, _mutating
 
 
 @dataclass(frozen=True)
@@ -37,9 +116,10 @@ class SurfaceMesh(MeshConversions):
     edge_ids : (K,) int64
         The CAD edge of each segment: its index in ``TopExp.MapShapes(shape, TopAbs_EDGE)``, from 0.
     faces : dict
-        id -> CAD face object (the wrapped library object where one was given, else the OCP face).
+        id -> CAD face object (the wrapped library object where one was given, else the OCP face; made on
+        first use, see :class:`LazyShapes`).
     cad_edges : dict
-        id -> CAD edge object.
+        id -> CAD edge object (likewise).
     skipped_faces : tuple of SkippedFace
         Faces that were not meshed (non-planar ones), with the reason.
     node_size : (N,) float64

@@ -584,3 +584,22 @@ def cross_face_pass(grid, index, sizes, off, gs, g2d, goff, alpha, h_min):
             if env[i] < qh[i] * (1.0 - 1e-3):
                 lowered[k] = True
     return start, qs, env, lowered
+
+
+@jit
+def loop_node_sizes(xy, off, out):
+    """The size at each boundary node of closed loops ``xy[off[k]:off[k + 1]]``: the mean of its two
+    segments, ``0.5 * (seg_i + seg_(i-1))`` with ``seg_i = hypot(p_(i+1) - p_i)`` (cyclic), as the numpy
+    expression of :func:`delvor.cad.assemble._face_task`."""
+    for k in range(off.shape[0] - 1):
+        a = off[k]
+        b = off[k + 1]
+        if b <= a:
+            continue
+        last = math.hypot(xy[a, 0] - xy[b - 1, 0], xy[a, 1] - xy[b - 1, 1])  # the segment into node a
+        prev = last
+        for i in range(a, b):
+            j = i + 1 if i + 1 < b else a
+            seg = math.hypot(xy[j, 0] - xy[i, 0], xy[j, 1] - xy[i, 1])
+            out[i] = 0.5 * (seg + prev)
+            prev = seg

@@ -30,8 +30,8 @@ import time
 import numpy as np
 
 from ..errors import CADError, InvalidFace, InvalidInput, InvalidSize, NonManifold, NoPlanarFaces, TooManyPoints
-from ..surface import SkippedFace, SurfaceMesh
-from . import occ
+from ..surface import LazyShapes, SkippedFace, SurfaceMesh
+from . import _sizing, occ
 from .edges import EdgeSampling, SizingOptions, edge_geometry
 from .faces import (
     apply_feature_limits,
@@ -95,6 +95,13 @@ def _wrapper(lib: str):
 
         return wrap
     return lambda s: s
+
+
+def _wrapped(shapes: dict, lib: str) -> dict:
+    """``shapes`` as the library's objects, each wrapped when first used (:class:`delvor.LazyShapes`)."""
+    if lib in ("build123d", "cadquery"):
+        return LazyShapes(shapes, _wrapper(lib))
+    return shapes
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -513,7 +520,6 @@ def mesh(
     triangles = np.concatenate(tris) if tris else np.empty((0, 3), dtype=np.int64)
     face_ids = np.concatenate(tri_face) if tri_face else np.empty(0, dtype=np.int64)
     edges, edge_ids = _flat_segments(nodes_flat, start, seg_ids)
-    wrap = _wrapper(lib)
     timings["total"] = time.perf_counter() - t_start
     info = dict(
         library=lib,
@@ -544,8 +550,8 @@ def mesh(
         edges=edges,
         edge_ids=edge_ids,
         node_size=np.concatenate(hs),
-        faces={i: wrap(maps.faces[i]) for i in range(n_faces)},
-        cad_edges={e: wrap(maps.edges[e]) for e in used_edges},
+        faces=_wrapped(dict(enumerate(maps.faces)), lib),
+        cad_edges=_wrapped({e: maps.edges[e] for e in used_edges}, lib),
         skipped_faces=tuple(skipped),
         face_meshes=face_meshes,
         face_nodes=face_nodes,
@@ -579,17 +585,15 @@ def _flat_segments(flat: np.ndarray, start: np.ndarray, ids: list[int]) -> tuple
 def _face_task(f, frame, kept, points3, h_face, opts, kopts, area) -> FaceTask:
     """The plain data of one face's kernel call: its loops in its plane frame and its size field."""
     ids = np.concatenate(kept)
-    xy = frame.to_2d(points3[ids])
+    p3 = points3[ids]
+    xy = frame.to_2d(p3)
     # the size at a boundary node: the mean of its two segments (what the kernel has to match there)
-    hb = np.empty(len(ids))
-    loops2d = []
-    k = 0
+    bounds = [0]
     for lp in kept:
-        p = xy[k : k + len(lp)]
-        seg = np.hypot(*(np.concatenate((p[1:], p[:1])) - p).T)  # the segments from each node
-        hb[k : k + len(lp)] = 0.5 * (seg + np.concatenate((seg[-1:], seg[:-1])))
-        loops2d.append(p)
-        k += len(lp)
+        bounds.append(bounds[-1] + len(lp))
+    hb = np.empty(len(ids))
+    _sizing.loop_node_sizes(xy, np.array(bounds, dtype=np.int64), hb)
+    loops2d = [xy[bounds[k] : bounds[k + 1]] for k in range(len(kept))]
     return FaceTask(
         index=int(f),
         loops=tuple(loops2d),
@@ -598,7 +602,7 @@ def _face_task(f, frame, kept, points3, h_face, opts, kopts, area) -> FaceTask:
         alpha=float(opts.alpha),
         h_min=float(opts.min_size),
         kernel_options=dict(kopts),
-        where=where(points3[ids].mean(axis=0)),
+        where=where(np.add.reduce(p3, axis=0) / len(ids)),  # the operations of p3.mean(axis=0)
         cost=float(len(ids) + _equilateral_nodes(area, h_face)),
     )
 

@@ -37,7 +37,8 @@ __all__ = [
 
 def where(xyz) -> str:
     p = np.asarray(xyz, dtype=np.float64)
-    return "(" + ", ".join(f"{c:.6g}" for c in p) + ")"
+    # Python floats format as numpy's do, without numpy's per-scalar overhead
+    return "(" + ", ".join(f"{c:.6g}" for c in (p.tolist() if p.ndim == 1 else p)) + ")"
 
 
 @dataclass

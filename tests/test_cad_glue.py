@@ -1,0 +1,122 @@
+"""The compiled, all-at-once forms of the CAD glue give what the per-edge / per-face numpy forms give."""
+
+from __future__ import annotations
+
+import math
+import pickle
+
+import numpy as np
+import pytest
+
+pytest.importorskip("OCP")
+
+from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut
+from OCP.BRepPrimAPI import BRepPrimAPI_MakeBox, BRepPrimAPI_MakeCylinder
+from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
+
+from delvor.cad import _sizing, occ
+from delvor.cad.edges import EdgeSampling, SizingOptions, curvature_size, edge_geometry, fine_grid
+from delvor.cad.faces import apply_feature_limits, face_loops, feature_limits
+from delvor.surface import LazyShapes
+
+
+def _plate_with_holes():
+    """A 40 x 30 x 4 plate with two holes, one close to an edge (narrow wall: feature limits)."""
+    shape = BRepPrimAPI_MakeBox(40.0, 30.0, 4.0).Shape()
+    for x, y, r in ((10.0, 15.0, 4.0), (33.0, 15.0, 5.5)):
+        cyl = BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(x, y, -1.0), gp_Dir(0, 0, 1)), r, 6.0).Shape()
+        shape = BRepAlgoAPI_Cut(shape, cyl).Shape()
+    return shape
+
+
+def _pipeline(shape, opts):
+    maps = occ.ShapeMaps(shape)
+    planar = [i for i, f in enumerate(maps.faces) if occ.surface_type(f) == "plane"]
+    used = sorted({e for f in planar for e in maps.face_edges(f) if not occ.is_degenerated(maps.edges[e])})
+    vxyz = np.array([occ.vertex_point(v) for v in maps.vertices])
+    geoms = {}
+    for e in used:
+        v0, v1 = (int(x) for x in maps.edge_vertices[e])
+        geoms[e] = edge_geometry(e, maps.edges[e], v0, v1, vxyz[v0], vxyz[v1])
+    vertex_of = np.arange(len(maps.vertices))
+    loops = [face_loops(f, maps.faces[f], maps, vertex_of, set()) for f in planar]
+    targets = {e: opts.size for e in geoms}
+    return geoms, vertex_of, loops, targets
+
+
+@pytest.mark.parametrize("curvature", [15.0, {"deviation": 0.05}, {"angle": 10.0, "deviation": 0.2}, None])
+def test_fine_grids_and_raw_sizes_are_the_per_edge_ones(curvature):
+    opts = SizingOptions.make(2.0, curvature=curvature)
+    geoms, _, _, targets = _pipeline(_plate_with_holes(), opts)
+    sampling = EdgeSampling(geoms, targets, opts)
+    assert any(g.kind == "circle" for g in geoms.values())
+    for e, g in geoms.items():
+        grid = fine_grid(g, opts)
+        assert np.array_equal(sampling.grid[e], grid)
+        raw = np.full(len(grid), targets[e]) if g.kind == "line" else np.minimum(
+            targets[e], curvature_size(g, grid, opts)
+        )
+        assert np.array_equal(sampling.h[e], raw)
+
+
+def test_feature_limits_of_all_faces_are_those_face_by_face():
+    opts = SizingOptions.make(2.0)
+    geoms, vertex_of, loops, targets = _pipeline(_plate_with_holes(), opts)
+    ref = EdgeSampling(geoms, targets, opts)
+    lowered = 0
+    for fl in loops:
+        reach = max(targets[e] for lp in fl.loops for e, _ in lp)
+        for e, lim in feature_limits(fl, geoms, ref, vertex_of, opts, reach).items():
+            lowered += int(np.any(lim < ref.h[e]))
+            ref.limit(e, lim)
+    assert lowered > 0  # the wall next to the second hole is narrow
+    got = EdgeSampling(geoms, targets, opts)
+    apply_feature_limits(loops, geoms, got, vertex_of, opts, targets)
+    assert np.array_equal(got.raw, ref.raw)
+
+
+def test_loop_node_sizes_are_the_numpy_expression():
+    rng = np.random.default_rng(3)
+    loops = [rng.normal(size=(n, 2)) for n in (3, 17, 5)]
+    xy = np.concatenate(loops)
+    off = np.array([0, 3, 20, 25], dtype=np.int64)
+    got = np.empty(len(xy))
+    _sizing.loop_node_sizes(xy, off, got)
+    ref = []
+    for p in loops:
+        seg = np.hypot(*(np.concatenate((p[1:], p[:1])) - p).T)
+        ref.append(0.5 * (seg + np.concatenate((seg[-1:], seg[:-1]))))
+    assert np.array_equal(got, np.concatenate(ref))
+
+
+def test_lazy_shapes_wrap_each_value_once_and_behave_as_a_dict():
+    calls = []
+
+    def wrap(v):
+        calls.append(v)
+        return ("wrapped", v)
+
+    d = LazyShapes({1: "a", 2: "b", 3: "c"}, wrap)
+    assert len(d) == 3 and 2 in d and list(d) == [1, 2, 3]
+    assert calls == []
+    assert d[2] == ("wrapped", "b") and d[2] is d[2] and calls == ["b"]
+    assert d.get(1) == ("wrapped", "a") and d.get(9, "x") == "x"
+    assert dict(d) == {1: ("wrapped", "a"), 2: ("wrapped", "b"), 3: ("wrapped", "c")}
+    assert sorted(calls) == ["a", "b", "c"]
+    e = LazyShapes({1: "a"}, wrap)
+    assert list(e.values()) == [("wrapped", "a")] and e == {1: ("wrapped", "a")}
+    f = LazyShapes({1: "a", 2: "b"}, wrap)
+    f[2] = "mine"
+    assert f[2] == "mine" and f[1] == ("wrapped", "a")
+    g = pickle.loads(pickle.dumps(LazyShapes({1: "z"}, wrap)))
+    assert type(g) is dict and g == {1: ("wrapped", "z")}
+    assert {**LazyShapes({1: "q"}, wrap)} == {1: ("wrapped", "q")}
+
+
+def test_plate_features_change_sizes_smoothly():
+    # the narrow wall next to the large hole gets smaller boundary sizes than the free edges
+    opts = SizingOptions.make(2.0)
+    geoms, vertex_of, loops, targets = _pipeline(_plate_with_holes(), opts)
+    sampling = EdgeSampling(geoms, targets, opts)
+    apply_feature_limits(loops, geoms, sampling, vertex_of, opts, targets)
+    assert math.isfinite(sampling.raw.min()) and sampling.raw.min() < opts.size
