@@ -259,3 +259,32 @@ def test_radix_argsort32_is_numpy_stable_argsort():
     ):
         keys = keys.astype(np.int64)
         assert np.array_equal(radix_argsort32(keys), np.argsort(keys, kind="stable"))
+
+
+def test_smoothing_pass_keeps_the_shape_cache_exact():
+    """A smoothing pass updates the cached gamma and smallest-angle values of every triangle around a
+    moved node; they must equal, to the bit, what a fresh ``cache_shapes`` computes (the sweep recomputes
+    the cache only after flips)."""
+    import sys
+
+    from delvor.kernel.smooth import cache_shapes, smooth_pass
+
+    ref = sys.modules["delvor.refine"]
+    m = delvor.triangulate([[(0, 0), (1, 0), (1, 1), (0, 1)], [(0.3, 0.3), (0.3, 0.6), (0.6, 0.6), (0.6, 0.3)]],
+                           0.05, smooth=False)
+    ws = ref._workspace(m.points, m.triangles, m.neighbors, m.node_size, background=False)
+    high = int(ws.cnt[1])
+    TG, TS = np.zeros(ws.T.shape[0]), np.zeros(ws.T.shape[0])
+    cache_shapes(ws.P, ws.T, high, TG, TS)
+    ring, ng, ns = np.empty(256, np.int64), np.empty(256), np.empty(256)
+    sin2 = math.sin(math.radians(30.0)) ** 2
+    total = 0
+    for _ in range(2):
+        status, moved, _, _ = smooth_pass(ws.P, ws.T, ws.N, ws.VT, m.n_boundary_nodes, m.n_points, 0.7, sin2, ring,
+                                          256, ws.STK, TG, TS, ng, ns)
+        assert status == 0
+        total += moved
+    assert total > 50
+    TG2, TS2 = np.zeros_like(TG), np.zeros_like(TS)
+    cache_shapes(ws.P, ws.T, high, TG2, TS2)
+    assert np.array_equal(TG[:high], TG2[:high]) and np.array_equal(TS[:high], TS2[:high])

@@ -235,13 +235,16 @@ def triangulate(
         TG = np.zeros(ws.T.shape[0])
         TS = np.zeros(ws.T.shape[0])
         n_points = int(ws.cnt[0])
+        stale = True  # TG / TS are out of date: before the first pass and after flips (a pass keeps them)
         for it in range(smooth_iterations):
-            cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS)
+            if stale:
+                cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS)
+                stale = False
             status, moved, max_move, n_stack = smooth_pass(ws.P, ws.T, ws.N, ws.VT, nb + 4, n_points, relaxation,
                                                            sin2_min, ring, 256, ws.STK, TG, TS, scratch_g,
                                                            scratch_s)
             if it % 2 == 1 or it == smooth_iterations - 1 or moved == 0:
-                _lawson_all(ws, nb)
+                stale = _lawson_all(ws, nb) > 0
             if moved == 0:
                 break
         timings["smooth"] = time.perf_counter() - t0
@@ -313,18 +316,19 @@ def _run_refine(ws: Workspace, field, params: np.ndarray, max_points: int, node_
             return
 
 
-def _lawson_all(ws: Workspace, nb: int) -> None:
+def _lawson_all(ws: Workspace, nb: int) -> int:
     live = ws.live_triangles()
     ws.STK[: len(live)] = live
-    _lawson(ws, len(live))
+    return _lawson(ws, len(live))
 
 
-def _lawson(ws: Workspace, n_stack: int) -> None:
-    """Delaunay flips starting from the triangles in ``ws.STK[:n_stack]``."""
+def _lawson(ws: Workspace, n_stack: int) -> int:
+    """Delaunay flips starting from the triangles in ``ws.STK[:n_stack]``; returns the number of flips."""
     ws.INQ[:] = 0
-    status, _ = lawson(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.STK, ws.INQ, n_stack, 64 * (int(ws.cnt[4]) + 16))
+    status, flips = lawson(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.STK, ws.INQ, n_stack, 64 * (int(ws.cnt[4]) + 16))
     if status != st.OK:
         raise _fail(status, "Delaunay flips")
+    return int(flips)
 
 
 def _integral_inverse_square(P: np.ndarray, tri: np.ndarray, H: np.ndarray) -> np.ndarray:

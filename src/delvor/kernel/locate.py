@@ -44,18 +44,25 @@ def walk(P, T, N, C, t0, x, y, limit, stop_at_constraint):
 
 @jit
 def _hilbert_d(n, x, y):
-    """Index of cell (x, y) on the Hilbert curve filling an n x n grid (n a power of two)."""
+    """Index of cell (x, y) on the Hilbert curve filling an n x n grid (n a power of two).
+
+    Per level, from the top bit down: the quadrant (rx, ry) gives two bits of the index; when ry = 0 the
+    rest of the curve is mirrored (both coordinates complemented, when rx = 1) and transposed. Written
+    with masks instead of branches (the quadrant bits are unpredictable); only the bits below the
+    current level matter after a mirror.
+    """
     d = 0
     s = n >> 1
     while s > 0:
-        rx = 1 if (x & s) > 0 else 0
-        ry = 1 if (y & s) > 0 else 0
+        rx = np.int64((x & s) != 0)
+        ry = np.int64((y & s) != 0)
         d += s * s * ((3 * rx) ^ ry)
-        if ry == 0:
-            if rx == 1:
-                x = s - 1 - x
-                y = s - 1 - y
-            x, y = y, x
+        m = -(rx & (ry ^ 1))  # all ones: mirror
+        x ^= m
+        y ^= m
+        w = -(ry ^ 1) & (x ^ y)  # transpose
+        x ^= w
+        y ^= w
         s >>= 1
     return d
 
@@ -93,24 +100,29 @@ def hilbert_keys(P, n):
 
 @jit(allocates=True)
 def radix_argsort32(keys):
-    """Stable argsort of keys in [0, 2**32) (the Hilbert keys): four counting passes of 8 bits, the same
-    order as ``np.argsort(keys, kind="stable")`` in a fraction of a comparison sort's time."""
+    """Stable argsort of keys in [0, 2**32) (the Hilbert keys): four counting passes of 8 bits over (key,
+    index) pairs, the same order as ``np.argsort(keys, kind="stable")`` in a fraction of a comparison
+    sort's time."""
     n = keys.shape[0]
     order = np.arange(n)
-    tmp = np.empty(n, dtype=np.int64)
+    key = keys.copy()
+    order2 = np.empty(n, dtype=np.int64)
+    key2 = np.empty(n, dtype=np.int64)
     count = np.empty(257, dtype=np.int64)
     for shift in range(0, 32, 8):
         count[:] = 0
         for i in range(n):
-            count[((keys[i] >> shift) & 255) + 1] += 1
+            count[((key[i] >> shift) & 255) + 1] += 1
         for b in range(256):
             count[b + 1] += count[b]
         for i in range(n):
-            k = order[i]
-            b = (keys[k] >> shift) & 255
-            tmp[count[b]] = k
-            count[b] += 1
-        order, tmp = tmp, order
+            b = (key[i] >> shift) & 255
+            j = count[b]
+            count[b] = j + 1
+            order2[j] = order[i]
+            key2[j] = key[i]
+        order, order2 = order2, order
+        key, key2 = key2, key
     return order
 
 
@@ -164,17 +176,18 @@ def spatial_renumber(P, T, N, C, VT, H, first, n_points, high, cnt):
             H[first + k] = Hc[order[k]]
     # elements: a counting sort on the smallest new corner keeps them in node order
     start = np.zeros(n_points + 1, dtype=np.int64)
+    new_t = np.full(high, -1, dtype=np.int64)  # first the key of each live element, then its new number
     for t in range(high):
         if T[t, 0] >= 0:
             key = min(new_of[T[t, 0]], min(new_of[T[t, 1]], new_of[T[t, 2]]))
+            new_t[t] = key
             start[key + 1] += 1
     for v in range(n_points):
         start[v + 1] += start[v]
     m = start[n_points]
-    new_t = np.full(high, -1, dtype=np.int64)
     for t in range(high):
-        if T[t, 0] >= 0:
-            key = min(new_of[T[t, 0]], min(new_of[T[t, 1]], new_of[T[t, 2]]))
+        key = new_t[t]
+        if key >= 0:
             new_t[t] = start[key]
             start[key] += 1
     Tc = T[:high].copy()

@@ -89,6 +89,18 @@ def _cache_shape(P, T, t, TG, TS):
     TS[t] = sa
 
 
+@jit(inline="always")
+def _moved_shape(P, T, t, k, x, y):
+    """``shape_measures`` of triangle ``t`` with its corner ``k`` at (x, y), corners in the triangle's own
+    order: the same floating-point operations as ``cache_shapes`` once the node is there, so the cached
+    shapes a pass keeps equal the ones a new cache would compute."""
+    a, b, c = T[t, 0], T[t, 1], T[t, 2]
+    ax, ay = (x, y) if k == 0 else (P[a, 0], P[a, 1])
+    bx, by = (x, y) if k == 1 else (P[b, 0], P[b, 1])
+    cx, cy = (x, y) if k == 2 else (P[c, 0], P[c, 1])
+    return shape_measures(ax, ay, bx, by, cx, cy)
+
+
 @jit
 def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, STK, TG, TS, NG, NS):
     """One sweep of eq. (10) over the interior nodes; returns (status, nodes moved, max move, stack).
@@ -96,7 +108,8 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, 
     A move is kept when no triangle around the node inverts, the worst gamma around it does not drop,
     and its smallest angle does not drop below min(its old value, the angle whose sin^2 is
     ``sin2_floor``). ``TG`` / ``TS`` hold every triangle's gamma and sin^2(smallest angle) (see
-    ``cache_shapes``) and are kept current as nodes move; ``NG`` / ``NS`` (as long as ``RING``) are
+    ``cache_shapes``) and are kept current as nodes move (to the bit: a pass leaves them as
+    ``cache_shapes`` would compute them); ``NG`` / ``NS`` (as long as ``RING``) are
     scratch for the measures at the trial position.
 
     The triangles around the moved nodes are written to ``STK`` (with repeats), for the Delaunay flips
@@ -146,7 +159,7 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, 
             if orient2d(xn, yn, P[a, 0], P[a, 1], P[b, 0], P[b, 1]) <= 0.0:
                 ok = False
                 break
-            g, sa = shape_measures(xn, yn, P[a, 0], P[a, 1], P[b, 0], P[b, 1])
+            g, sa = _moved_shape(P, T, t, k, xn, yn)
             NG[q] = g
             NS[q] = sa
             new_worst = min(new_worst, g)
