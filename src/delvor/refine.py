@@ -73,9 +73,24 @@ def check_node_estimate(points, triangles, node_size, max_points: int) -> None:
     from .triangulate import _integral_inverse_square
 
     h = np.asarray(node_size, dtype=np.float64)
+    points = np.asarray(points, dtype=np.float64)
+    # h >= min(h) everywhere, so the integral is at most the area over min(h)^2: when that bound fits, the
+    # exact integral (a pass over every triangle, 0.25 s at a million) is not needed
+    h_min = float(h.min()) if h.size else 0.0
+    if h_min > 0.0 and math.isfinite(h_min):
+        if points.shape[1] == 2:
+            extent = points.max(axis=0) - points.min(axis=0)
+            area_bound = float(extent[0] * extent[1])  # the bounding box holds the mesh
+        else:
+            tri = np.asarray(triangles, dtype=np.int64)
+            e1 = points[tri[:, 1]] - points[tri[:, 0]]
+            e2 = points[tri[:, 2]] - points[tri[:, 0]]
+            area_bound = float(0.5 * np.linalg.norm(np.cross(e1, e2), axis=1).sum())
+        with np.errstate(over="ignore"):
+            if 2.0 / math.sqrt(3.0) * area_bound / (h_min * h_min) <= max_points:
+                return
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
-        per_triangle = _integral_inverse_square(np.asarray(points, dtype=np.float64),
-                                                np.asarray(triangles, dtype=np.int64), h)
+        per_triangle = _integral_inverse_square(points, np.asarray(triangles, dtype=np.int64), h)
         estimate = float(2.0 / math.sqrt(3.0) * np.sum(per_triangle))
     if not estimate <= max_points:
         k = int(np.argmin(h))
