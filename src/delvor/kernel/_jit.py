@@ -23,7 +23,10 @@ small helpers that take many arrays. The ones on the insertion path with a singl
 (``try_node``, ``size_at``, ``grid_size``, ``_push``, the slot stack, ``chain_is_star``,
 ``in_circumcircle``) are inlined by numba (``inline="always"``); the larger ones with several callers
 (``walk``, ``remeshing_block``, ``boundary_chain``, ``fan``) stay calls, since inlining copies a callee
-into every caller and lengthens the compilation from an empty cache.
+into every caller and lengthens the compilation from an empty cache. For the same reason the exact
+predicates ``orient2d`` and ``incircle`` (scalar arguments only, a call costs little) are left to LLVM,
+which inlines their filtered fast path anyway: inlining them by numba at each of their call sites cost
+about 2 s of the compilation from an empty cache and nothing at run time.
 """
 
 from __future__ import annotations

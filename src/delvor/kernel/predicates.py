@@ -698,7 +698,7 @@ def _incircle_exact(ax, ay, bx, by, cx, cy, dx, dy):
 # public predicates
 
 
-@jit(inline="always")
+@jit
 def orient2d(ax, ay, bx, by, cx, cy):
     """Orientation of the triangle a, b, c: > 0 counter-clockwise, < 0 clockwise, 0.0 collinear.
 
@@ -735,7 +735,7 @@ def orient2d(ax, ay, bx, by, cx, cy):
     return _orient2d_exact(ax, ay, bx, by, cx, cy)
 
 
-@jit(inline="always")
+@jit
 def incircle(ax, ay, bx, by, cx, cy, dx, dy):
     """In-circle test: > 0 if d is strictly inside the circle through the counter-clockwise a, b, c.
 
