@@ -147,10 +147,10 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, 
         yb = sy / area
         xn = (1.0 - relax) * x0 + relax * xb  # eq. (10)
         yn = (1.0 - relax) * y0 + relax * yb
-        # accept only if no triangle inverts and the worst shape around v does not drop
+        # accept only if no triangle inverts and the worst shape around v does not drop: the first
+        # triangle that inverts or falls below either limit rejects the move
+        angle_limit = min(worst_angle, sin2_floor)
         ok = True
-        new_worst = 1.0
-        new_angle = 1.0
         for q in range(n):
             t = RING[q]
             k = corner_of(T, t, v)
@@ -160,11 +160,12 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, 
                 ok = False
                 break
             g, sa = _moved_shape(P, T, t, k, xn, yn)
+            if g < worst or sa < angle_limit:
+                ok = False
+                break
             NG[q] = g
             NS[q] = sa
-            new_worst = min(new_worst, g)
-            new_angle = min(new_angle, sa)
-        if not ok or new_worst < worst or new_angle < min(worst_angle, sin2_floor):
+        if not ok:
             continue
         d = math.sqrt((xn - x0) ** 2 + (yn - y0) ** 2)
         if d > max_move:
