@@ -16,7 +16,7 @@ import math
 from ._jit import jit
 from .predicates import orient2d
 from .refine import min_angle_sin2
-from .topology import OK, corner_of, prv
+from .topology import OK, corner_of, nxt, prv
 
 
 @jit
@@ -34,8 +34,9 @@ def shape_gamma(ax, ay, bx, by, cx, cy):
 
 @jit(inline="always")
 def star(T, N, VT, v, RING, limit):
-    """The triangles around interior node ``v`` in counter-clockwise order, in RING; their count, or -1
-    when ``v`` is on the boundary (the rotation meets -1) or the rotation does not close."""
+    """The triangles around interior node ``v`` in counter-clockwise order, in RING as ``4 t + k`` (``k``
+    the corner of triangle ``t`` at ``v``); their count, or -1 when ``v`` is on the boundary (the rotation
+    meets -1) or the rotation does not close."""
     t0 = VT[v]
     if t0 < 0:
         return -1
@@ -44,9 +45,9 @@ def star(T, N, VT, v, RING, limit):
     for _ in range(limit):
         if n >= RING.shape[0]:
             return -1
-        RING[n] = t
-        n += 1
         k = corner_of(T, t, v)
+        RING[n] = 4 * t + k
+        n += 1
         t = N[t, prv(k)]
         if t < 0:
             return -1
@@ -130,7 +131,7 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, 
         worst = 1.0
         worst_angle = 1.0
         for q in range(n):
-            t = RING[q]
+            t = RING[q] >> 2
             a, b, c = T[t, 0], T[t, 1], T[t, 2]
             ax, ay = P[a, 0], P[a, 1]
             bx, by = P[b, 0], P[b, 1]
@@ -152,10 +153,10 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, 
         angle_limit = min(worst_angle, sin2_floor)
         ok = True
         for q in range(n):
-            t = RING[q]
-            k = corner_of(T, t, v)
-            a = T[t, (k + 1) % 3]
-            b = T[t, (k + 2) % 3]
+            t = RING[q] >> 2
+            k = RING[q] & 3
+            a = T[t, nxt(k)]
+            b = T[t, prv(k)]
             if orient2d(xn, yn, P[a, 0], P[a, 1], P[b, 0], P[b, 1]) <= 0.0:
                 ok = False
                 break
@@ -174,7 +175,7 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, 
         P[v, 1] = yn
         moved += 1
         for q in range(n):
-            t = RING[q]
+            t = RING[q] >> 2
             TG[t] = NG[q]
             TS[t] = NS[q]
             if n_stack < STK.shape[0]:
@@ -190,4 +191,4 @@ def cache_star_shapes(P, T, N, VT, first, n_points, RING, limit, TG, TS):
     for v in range(first, n_points):
         n = star(T, N, VT, v, RING, limit)
         for q in range(max(n, 0)):
-            _cache_shape(P, T, RING[q], TG, TS)
+            _cache_shape(P, T, RING[q] >> 2, TG, TS)
