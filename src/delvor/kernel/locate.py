@@ -157,12 +157,15 @@ def spatial_renumber(P, T, N, C, VT, H, first, n_points, high, cnt):
     which is what the sweeps after refinement (smoothing, flips, compaction) need at a million elements.
 
     Dead slots are dropped (the elements become 0 .. m - 1, the free stack empty); NEXT, VT and the
-    constraint flags follow. Returns the number of live elements.
+    constraint flags follow. Returns the number of live elements (-1, and nothing changed, past 2**31 - 1
+    nodes or element slots).
 
     Not in the paper: element numbers there only order the refinement sweep, which is over here.
     """
+    if n_points >= 2**31 - 1 or high >= 2**31 - 1:
+        return -1  # beyond the int32 renumbering tables: left in creation order (a valid mesh still)
     m_nodes = n_points - first
-    new_of = np.arange(n_points)
+    new_of = np.arange(n_points).astype(np.int32)  # int32: half the footprint of the random reads below
     if m_nodes > 1:
         keys = hilbert_keys(P[first:n_points], m_nodes)
         order = radix_argsort32(keys)
@@ -176,7 +179,7 @@ def spatial_renumber(P, T, N, C, VT, H, first, n_points, high, cnt):
             H[first + k] = Hc[order[k]]
     # elements: a counting sort on the smallest new corner keeps them in node order
     start = np.zeros(n_points + 1, dtype=np.int64)
-    new_t = np.full(high, -1, dtype=np.int64)  # first the key of each live element, then its new number
+    new_t = np.full(high, -1, dtype=np.int32)  # first the key of each live element, then its new number
     for t in range(high):
         if T[t, 0] >= 0:
             key = min(new_of[T[t, 0]], min(new_of[T[t, 1]], new_of[T[t, 2]]))
