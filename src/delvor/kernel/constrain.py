@@ -187,7 +187,8 @@ def lawson(P, T, N, C, VT, STK, ONSTK, n_stack, max_flips):
     """Flip non-constrained sides that fail the empty-circle test until none does (Lawson 1977).
 
     ``STK[:n_stack]`` holds the triangles to start from (all three sides of each are examined);
-    ``ONSTK`` flags the triangles on the stack, so the stack never holds a triangle twice.
+    ``ONSTK`` flags the triangles on the stack, so the stack never holds a triangle twice, and a side
+    between two triangles on the stack is tested once (by the one that comes off last).
     Returns (status, number of flips).
 
     Notes
@@ -210,7 +211,8 @@ def lawson(P, T, N, C, VT, STK, ONSTK, n_stack, max_flips):
         if T[t, 0] < 0:
             continue
         for i in range(3):
-            if C[t, i] != 0 or N[t, i] < 0:
+            # a side whose other triangle is still on the stack is tested when that one comes off it
+            if C[t, i] != 0 or N[t, i] < 0 or ONSTK[N[t, i]] != 0:
                 continue
             if not is_locally_delaunay(P, T, N, t, i):
                 u = flip(T, N, C, VT, t, i)
