@@ -146,3 +146,21 @@ def test_a_boundary_segment_encroached_by_new_nodes_is_split():
         ref._encroached_sides = saved
     assert without.quality().min_angle < 27.0
     assert len(r.boundary) > len(without.boundary)
+
+
+def test_refining_much_finer_keeps_the_mesh_delaunay():
+    """Smoothing the new nodes moves more of them than their stars fit on the flip stack (with repeats):
+    the flips then go over every triangle, so the result is constrained Delaunay everywhere."""
+    outer = [(0, 0), (1, 0), (1, 1), (0, 1)]
+    hole = [(0.3, 0.3), (0.3, 0.6), (0.6, 0.6), (0.6, 0.3)]
+    m = delvor.triangulate([outer, hole], 0.08)
+    r = delvor.refine(m, 0.01)
+    assert r.n_points > 20 * m.n_points
+    check_mesh(r.points, r.triangles, r.neighbors, r.boundary, delaunay=True, area=0.91, n_holes=1, rtol=1e-9)
+
+
+def test_a_size_whose_square_underflows_is_too_many_points():
+    m = delvor.triangulate([square(0.2)], 0.2)
+    for size in (1e-200, np.full(m.n_points, 1e-200)):
+        with pytest.raises(delvor.TooManyPoints):
+            delvor.refine(m, size)

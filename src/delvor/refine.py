@@ -76,17 +76,17 @@ def check_node_estimate(points, triangles, node_size, max_points: int) -> None:
     points = np.asarray(points, dtype=np.float64)
     # h >= min(h) everywhere, so the integral is at most the area over min(h)^2: when that bound fits, the
     # exact integral (a pass over every triangle, 0.25 s at a million) is not needed
-    h_min = float(h.min()) if h.size else 0.0
-    if h_min > 0.0 and math.isfinite(h_min):
-        if points.shape[1] == 2:
-            extent = points.max(axis=0) - points.min(axis=0)
-            area_bound = float(extent[0] * extent[1])  # the bounding box holds the mesh
-        else:
-            tri = np.asarray(triangles, dtype=np.int64)
-            e1 = points[tri[:, 1]] - points[tri[:, 0]]
-            e2 = points[tri[:, 2]] - points[tri[:, 0]]
-            area_bound = float(0.5 * np.linalg.norm(np.cross(e1, e2), axis=1).sum())
-        with np.errstate(over="ignore"):
+    h_min = np.float64(h.min()) if h.size else np.float64(0.0)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
+        if h_min * h_min > 0.0 and np.isfinite(h_min * h_min):
+            if points.shape[1] == 2:
+                extent = points.max(axis=0) - points.min(axis=0)
+                area_bound = extent[0] * extent[1]  # the bounding box holds the mesh
+            else:
+                tri = np.asarray(triangles, dtype=np.int64)
+                e1 = points[tri[:, 1]] - points[tri[:, 0]]
+                e2 = points[tri[:, 2]] - points[tri[:, 0]]
+                area_bound = 0.5 * np.linalg.norm(np.cross(e1, e2), axis=1).sum()
             if 2.0 / math.sqrt(3.0) * area_bound / (h_min * h_min) <= max_points:
                 return
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
@@ -325,7 +325,7 @@ class _Refinement:
 
     def smooth(self) -> None:
         """Eqs. (9)-(10) over the new nodes, each pass followed by Delaunay flips around the moved ones."""
-        from .triangulate import _lawson
+        from .triangulate import _lawson, _lawson_all
 
         ws, n_old = self.ws, self.n_old
         if ws.cnt[0] <= n_old:
@@ -338,7 +338,10 @@ class _Refinement:
             cache_star_shapes(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), ring, 256, TG, TS)
             _, moved, _, n_stack = smooth_pass(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), 0.7, self.sin2,
                                                ring, 256, ws.STK, TG, TS, g, s)
-            _lawson(ws, min(n_stack, ws.STK.shape[0]))
+            if n_stack >= ws.STK.shape[0]:
+                _lawson_all(ws, 0)  # the moved nodes' stars did not all fit on the stack: flip everywhere
+            else:
+                _lawson(ws, n_stack)
             if moved == 0:
                 break
 

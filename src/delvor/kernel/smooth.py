@@ -46,6 +46,8 @@ def star(T, N, VT, v, RING, limit):
         if n >= RING.shape[0]:
             return -1
         k = corner_of(T, t, v)
+        if k < 0:
+            return -1
         RING[n] = 4 * t + k
         n += 1
         t = N[t, prv(k)]
