@@ -70,3 +70,36 @@ def test_allocating_kernels_keep_reference_counting():
 def test_insertion_helpers_are_inlined():
     for dispatcher in (refine.try_node, refine._push, insert.chain_is_star, insert.alloc_triangle):
         assert dispatcher.targetoptions.get("inline") == "always", dispatcher.__name__
+
+
+def test_no_function_without_reference_counting_holds_an_array_made_by_an_allocating_one():
+    """A function compiled without reference counting that received an array from an allocating callee
+    would never free it. Only the exact predicates' fallbacks (which return floats) may be called from one."""
+    import ast
+    from pathlib import Path
+
+    import delvor
+
+    scalar_results = {"_orient2d_exact", "_incircle_exact", "_orient2d_bigint", "_incircle_bigint",
+                      "_bigint_determinant"}
+    root = Path(delvor.__file__).parent
+    sources = [*sorted((root / "kernel").glob("*.py")), *sorted((root / "cad").glob("_*.py"))]
+    functions = {}
+    for path in sources:
+        for node in ast.parse(path.read_text()).body:
+            if isinstance(node, ast.FunctionDef):
+                decorators = [ast.unparse(d) for d in node.decorator_list]
+                if any(d.startswith("jit") for d in decorators):
+                    functions[node.name] = (path.name, node, any("allocates=True" in d for d in decorators))
+    allocating = {name for name, (_, _, alloc) in functions.items() if alloc}
+    assert {"hilbert_keys", "spatial_renumber", "_orient2d_exact"} <= allocating
+    offending = []
+    for name, (file, node, alloc) in functions.items():
+        if alloc:
+            continue
+        for sub in ast.walk(node):
+            if isinstance(sub, ast.Call):
+                callee = sub.func.attr if isinstance(sub.func, ast.Attribute) else getattr(sub.func, "id", None)
+                if callee in allocating and callee not in scalar_results:
+                    offending.append(f"{file}:{name} calls {callee}")
+    assert offending == []
