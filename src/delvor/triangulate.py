@@ -24,7 +24,7 @@ import numpy as np
 from .domain import prepare_domain
 from .errors import InvalidInput, KernelFailure, TooManyPoints
 from .kernel import topology as st
-from .kernel.constrain import lawson, recover_segments, remove_exterior
+from .kernel.constrain import flag_segments, lawson, recover_segments, remove_exterior
 from .kernel.insert import boundary_triangulation
 from .kernel.locate import insertion_order, spatial_renumber
 from .kernel.refine import RS_INSERTED, RS_REJECT_LOCATION, RS_REJECT_SHAPE, RS_REJECT_SPACING, RS_TESTED
@@ -170,10 +170,13 @@ def triangulate(
     EL = np.empty(nb + 16, dtype=np.int64)
     ER = np.empty(nb + 16, dtype=np.int64)
     seg = np.ascontiguousarray(dom.segments, dtype=np.int64)
-    status, k, node = recover_segments(ws.P, ws.T, ws.N, ws.C, ws.VT, EL, ER, seg, walk_limit)
-    if status != st.OK:
-        raise _fail(status, f"segment {k} {tuple(seg[k])}" + (f" (node {node} lies on it)" if node >= 0 else ""))
-    _lawson_all(ws, nb)
+    # the boundary triangulation is Delaunay: when it holds every segment there is nothing to recover or
+    # flip (and the recovery kernels are not compiled for such domains)
+    if flag_segments(ws.T, ws.N, ws.C, ws.VT, seg, walk_limit) >= 0:
+        status, k, node = recover_segments(ws.P, ws.T, ws.N, ws.C, ws.VT, EL, ER, seg, walk_limit)
+        if status != st.OK:
+            raise _fail(status, f"segment {k} {tuple(seg[k])}" + (f" (node {node} lies on it)" if node >= 0 else ""))
+        _lawson_all(ws, nb)
     status, kept = remove_exterior(ws.T, ws.N, ws.C, seg, ws.FREE, ws.cnt, ws.VT, ws.STK, nb, walk_limit)
     if status != st.OK:
         raise _fail(status, "exterior removal")

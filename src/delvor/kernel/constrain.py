@@ -137,6 +137,27 @@ def recover_segment(P, T, N, C, VT, EL, ER, a, b, limit):
 
 
 @jit
+def flag_segments(T, N, C, VT, SEG, limit):
+    """When every segment SEG[k] = (a, b) is a side of the triangulation, flag both sides of each as
+    constrained and return -1; otherwise return the first missing segment, nothing flagged.
+
+    The boundary triangulation often holds every segment already: then ``recover_segments`` is not
+    needed, and not compiled either.
+    """
+    for k in range(SEG.shape[0]):
+        t, _ = find_edge(T, N, VT, SEG[k, 0], SEG[k, 1], limit)
+        if t < 0:
+            return k
+    for k in range(SEG.shape[0]):
+        t, i = find_edge(T, N, VT, SEG[k, 0], SEG[k, 1], limit)
+        C[t, i] = 1
+        u = N[t, i]
+        if u >= 0:
+            C[u, side_to(N, u, t)] = 1
+    return -1
+
+
+@jit
 def recover_segments(P, T, N, C, VT, EL, ER, SEG, limit):
     """Recover every segment SEG[k] = (a, b), then flag both sides of each as constrained.
 
@@ -146,14 +167,9 @@ def recover_segments(P, T, N, C, VT, EL, ER, SEG, limit):
         status, node = recover_segment(P, T, N, C, VT, EL, ER, SEG[k, 0], SEG[k, 1], limit)
         if status != OK:
             return status, k, node
-    for k in range(SEG.shape[0]):
-        t, i = find_edge(T, N, VT, SEG[k, 0], SEG[k, 1], limit)
-        if t < 0:
-            return RECOVER_FAILED, k, -1
-        C[t, i] = 1
-        u = N[t, i]
-        if u >= 0:
-            C[u, side_to(N, u, t)] = 1
+    k = flag_segments(T, N, C, VT, SEG, limit)
+    if k >= 0:
+        return RECOVER_FAILED, k, -1
     return OK, -1, -1
 
 
