@@ -247,19 +247,23 @@ def interp_pieces(x, xoff, xp, fp, poff, out):
     ``[a, b) = xoff[k:k + 2]``, ``[c, d) = poff[k:k + 2]``, with ``x`` within ``xp``'s range: numpy's own
     rule (exact at a node, ``slope * (x - xp[j]) + fp[j]`` inside an interval)."""
     for k in range(xoff.shape[0] - 1):
-        c = poff[k]
-        d = poff[k + 1]
-        j = c
-        for i in range(xoff[k], xoff[k + 1]):
-            v = x[i]
-            while j < d - 1 and xp[j + 1] <= v:
-                j += 1
-            for col in range(fp.shape[1]):
-                if j == d - 1 or xp[j] == v:
-                    out[i, col] = fp[j, col]
-                else:
-                    slope = (fp[j + 1, col] - fp[j, col]) / (xp[j + 1] - xp[j])
-                    out[i, col] = slope * (v - xp[j]) + fp[j, col]
+        _interp_piece(x, xoff[k], xoff[k + 1], xp, fp, poff[k], poff[k + 1], out)
+
+
+@jit(inline="always")
+def _interp_piece(x, a, b, xp, fp, c, d, out):
+    """``out[a:b] = np.interp(x[a:b], xp[c:d], fp[c:d])`` for each column of ``fp`` (see ``interp_pieces``)."""
+    j = c
+    for i in range(a, b):
+        v = x[i]
+        while j < d - 1 and xp[j + 1] <= v:
+            j += 1
+        for col in range(fp.shape[1]):
+            if j == d - 1 or xp[j] == v:
+                out[i, col] = fp[j, col]
+            else:
+                slope = (fp[j + 1, col] - fp[j, col]) / (xp[j + 1] - xp[j])
+                out[i, col] = slope * (v - xp[j]) + fp[j, col]
 
 
 @jit(allocates=True)
@@ -433,19 +437,7 @@ def feature_samples(slot, step, length, gs, gxyz, goff):
         for j in range(b - a):
             s[a + j] = j * d
         s[b - 1] = total
-        c = goff[slot[r]]
-        e = goff[slot[r] + 1]
-        j = c
-        for i in range(a, b):
-            v = s[i]
-            while j < e - 1 and gs[j + 1] <= v:
-                j += 1
-            for col in range(3):
-                if j == e - 1 or gs[j] == v:
-                    xyz[i, col] = gxyz[j, col]
-                else:
-                    slope = (gxyz[j + 1, col] - gxyz[j, col]) / (gs[j + 1] - gs[j])
-                    xyz[i, col] = slope * (v - gs[j]) + gxyz[j, col]
+        _interp_piece(s, a, b, gs, gxyz, goff[slot[r]], goff[slot[r] + 1], xyz)
     return off, s, xyz
 
 

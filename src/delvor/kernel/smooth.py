@@ -19,19 +19,6 @@ from .refine import min_angle_sin2
 from .topology import OK, corner_of, nxt, prv
 
 
-@jit
-def shape_gamma(ax, ay, bx, by, cx, cy):
-    """gamma = 2 r_in / R = 16 area^2 / (perimeter * product of sides); 1 for an equilateral triangle."""
-    l0 = math.sqrt((bx - ax) ** 2 + (by - ay) ** 2)
-    l1 = math.sqrt((cx - bx) ** 2 + (cy - by) ** 2)
-    l2 = math.sqrt((ax - cx) ** 2 + (ay - cy) ** 2)
-    d = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-    den = (l0 + l1 + l2) * l0 * l1 * l2
-    if den == 0.0 or d <= 0.0:
-        return 0.0
-    return 4.0 * d * d / den  # 16 (d/2)^2 / den
-
-
 @jit(inline="always")
 def star(T, N, VT, v, RING, limit):
     """The triangles around interior node ``v`` in counter-clockwise order, in RING as ``4 t + k`` (``k``
