@@ -15,7 +15,8 @@ import numba
 import numpy as np
 import pytest
 
-from delvor.kernel import insert, locate, predicates, refine
+from delvor.kernel import constrain, insert, locate, predicates, refine, sizing_kernel, topology
+from delvor.kernel._jit import python_callable
 
 
 def _own_body(ir: str, name: str) -> str:
@@ -29,9 +30,9 @@ def _own_body(ir: str, name: str) -> str:
 
 
 def _fresh(dispatcher):
-    """The same function compiled by a new dispatcher with the same options, without the cache."""
-    options = {k: v for k, v in dispatcher.targetoptions.items() if k not in ("cache", "nopython")}
-    return numba.njit(**options)(dispatcher.py_func)
+    """The same function compiled by a new dispatcher with the same options, without the cache (and with a
+    Python entry point, which the internal helpers do not have)."""
+    return python_callable(dispatcher)
 
 
 def _mesh_arrays():
@@ -62,14 +63,38 @@ def test_non_allocating_kernel_has_no_reference_counting(dispatcher):
     assert "NRT_incref" not in body and "NRT_decref" not in body
 
 
+def test_exact_predicate_stages_are_called_by_name_not_compiled_into_each_kernel():
+    """The exact stages are C functions called by symbol: a kernel that uses ``orient2d`` links only the
+    filter. numba would otherwise copy the expansion arithmetic into every such kernel."""
+    fresh = _fresh(locate.walk)
+    P, T, N, C = _mesh_arrays()
+    # collinear with a side: the filter cannot decide, the exact stage answers
+    assert fresh(P, T, N, C, np.int64(0), 0.5, 0.0, np.int64(10), np.bool_(False)) == (0, 0)
+    ir = fresh.inspect_llvm(fresh.signatures[0])
+    assert re.search(r"^declare [^\n]*@delvor_orient2d_exact\(", ir, flags=re.MULTILINE)
+    defined = re.findall(r"^define [^\n]*?@([^(\s]*)\(", ir, flags=re.MULTILINE)
+    assert not [f for f in defined if "_orient2d_exact" in f or "_mul_acc" in f or "_two_diff" in f], defined
+
+
 def test_allocating_kernels_keep_reference_counting():
     for dispatcher in (locate.hilbert_keys, locate.spatial_renumber, predicates._orient2d_exact):
         assert dispatcher.targetoptions["_nrt"] is True, dispatcher.__name__
 
 
 def test_insertion_helpers_are_inlined():
-    for dispatcher in (refine.try_node, refine._push, insert.chain_is_star, insert.alloc_triangle):
+    for dispatcher in (refine.try_node, sizing_kernel.target_size, constrain.is_locally_delaunay, topology.flip):
         assert dispatcher.targetoptions.get("inline") == "always", dispatcher.__name__
+
+
+def test_internal_helpers_refuse_a_call_from_python():
+    """Compiled without a Python entry point: a call from Python would jump into nothing, so it raises."""
+    P, T, N, C = _mesh_arrays()
+    args = (P, T, N, C, np.int64(0), 0.9, 0.9, np.int64(10), np.bool_(False))
+    assert locate.walk.targetoptions["no_cpython_wrapper"] is True
+    locate.walk.compile(tuple(numba.typeof(a) for a in args))  # compiled, as when a kernel calls it
+    with pytest.raises(TypeError, match="called from compiled kernels only"):
+        locate.walk(*args)
+    assert python_callable(locate.walk)(*args) == (1, 0)
 
 
 def test_no_function_without_reference_counting_holds_an_array_made_by_an_allocating_one():

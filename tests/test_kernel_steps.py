@@ -10,13 +10,23 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import delvor
+from delvor.kernel import insert, locate
+from delvor.kernel import refine as kernel_refine
 from delvor.kernel import topology as topo
+from delvor.kernel._jit import python_callable
 from delvor.kernel.checks import check_mesh, neighbors_from_triangles
-from delvor.kernel.insert import boundary_chain, boundary_triangulation, fan, remeshing_block
-from delvor.kernel.locate import hilbert_keys, insertion_order, spatial_renumber, walk
+from delvor.kernel.insert import boundary_triangulation
+from delvor.kernel.locate import hilbert_keys, insertion_order, spatial_renumber
 from delvor.kernel.predicates import incircle
-from delvor.kernel.refine import frontal_node, prospective_node
 from delvor.kernel.state import Workspace
+
+# helpers that only other kernels call have no Python entry point: compiled here with one
+boundary_chain = python_callable(insert.boundary_chain)
+fan = python_callable(insert.fan)
+remeshing_block = python_callable(insert.remeshing_block)
+walk = python_callable(locate.walk)
+frontal_node = python_callable(kernel_refine.frontal_node)
+prospective_node = python_callable(kernel_refine.prospective_node)
 
 # Fig. 9 / Table 1 of the paper, with coordinates chosen so that every element is counter-clockwise.
 TABLE1_XY = np.array([(0, 0), (2, 0), (1, 1), (3, 1), (2, 2), (4, 2)], dtype=float)

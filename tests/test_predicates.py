@@ -13,10 +13,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from delvor.kernel import predicates as pr
+from delvor.kernel._jit import python_callable
 from delvor.kernel.predicates import circumcenter, incenter, incircle, orient2d
 
 # ----------------------------------------------------------------------------------------------------------
 # oracles and helpers
+
+# the error-free transformations are called from compiled code only (no Python entry point)
+_two_sum, _two_diff, _two_product, _split, _differences = (
+    python_callable(f) for f in (pr._two_sum, pr._two_diff, pr._two_product, pr._split, pr._differences)
+)
 
 
 def exact_orient(ax, ay, bx, by, cx, cy):
@@ -79,8 +85,8 @@ def stage_of(diffs_pairs, degree):
     """Which exact stage a set of raw coordinate pairs (a_i, b_i) -> a_i - b_i would take (2 or 3)."""
     w = np.empty(2 * len(diffs_pairs))
     for i, (a, b) in enumerate(diffs_pairs):
-        w[2 * i + 1], w[2 * i] = pr._two_diff(a, b)
-    return 3 if pr._differences(w, len(diffs_pairs), degree) == pr._NO_SCALE else 2
+        w[2 * i + 1], w[2 * i] = _two_diff(a, b)
+    return 3 if _differences(w, len(diffs_pairs), degree) == pr._NO_SCALE else 2
 
 
 FINITE = st.floats(allow_nan=False, allow_infinity=False)
@@ -484,13 +490,13 @@ SAFE = st.floats(min_value=-(2.0**400), max_value=2.0**400, allow_nan=False, all
 @given(SAFE, SAFE)
 def test_error_free_transformations_are_exact(a, b):
     """two_sum / two_diff / two_product (Dekker, no fused multiply-add) represent the result exactly."""
-    x, y = pr._two_sum(a, b)
+    x, y = _two_sum(a, b)
     assert x == a + b and Fraction(x) + Fraction(y) == Fraction(a) + Fraction(b)
-    x, y = pr._two_diff(a, b)
+    x, y = _two_diff(a, b)
     assert x == a - b and Fraction(x) + Fraction(y) == Fraction(a) - Fraction(b)
-    x, y = pr._two_product(a, b)
+    x, y = _two_product(a, b)
     assert x == a * b and Fraction(x) + Fraction(y) == Fraction(a) * Fraction(b)
-    hi, lo = pr._split(a)
+    hi, lo = _split(a)
     assert hi + lo == a and Fraction(hi) + Fraction(lo) == Fraction(a)
 
 
@@ -601,3 +607,31 @@ def test_incenter_values():
             dist.append(area2 / math.hypot(vx - ux, vy - uy))
         assert max(dist) - min(dist) <= 1e-9 * max(dist)
     assert all(math.isnan(v) for v in incenter(1.0, 1.0, 1.0, 1.0, 1.0, 1.0))
+
+
+def test_stage_three_from_compiled_code_running_without_the_gil():
+    """Stage 3 runs in Python (an object-mode block, which takes the GIL); kernels run with the GIL
+    released, here from several threads at once."""
+    import threading
+
+    import numba
+
+    @numba.njit(nogil=True)
+    def signs(v, out):
+        for k in range(v.shape[0]):
+            out[k, 0] = pr.orient2d(v[k, 0], v[k, 1], v[k, 2], v[k, 3], v[k, 4], v[k, 5])
+            out[k, 1] = pr.incircle(v[k, 0], v[k, 1], v[k, 2], v[k, 3], v[k, 4], v[k, 5], v[k, 6], v[k, 7])
+
+    rng = np.random.default_rng(5)
+    # exponent spreads that stage 2 cannot scale (1e-300 next to 1e300) and overflowing differences
+    v = rng.choice([1e300, -1e300, 1.7e308, -1.7e308, 1e-300, 3e-310, 0.0, 1.0], size=(200, 8))
+    want = np.array([[sgn(exact_orient(*r[:6])), sgn(exact_incircle(*r))] for r in v])
+    outs = [np.zeros((200, 2)) for _ in range(4)]
+    threads = [threading.Thread(target=signs, args=(v, out)) for out in outs]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for out in outs:
+        assert (np.sign(out) == want).all()
+    assert (want == 0).sum() < 150 and (want != 0).any()

@@ -31,6 +31,9 @@ def _kernels(mode: str) -> dict:
 
 
 def test_import_compiles_and_loads_no_kernel():
+    """No kernel dispatcher is compiled or loaded by ``import delvor``. (The exact predicates' two C entry
+    points are, at the import of ``delvor.kernel.predicates``: kernels loaded from the cache call them by
+    name, so they must exist before any kernel does.)"""
     assert _kernels("import") == {}
 
 

@@ -39,9 +39,11 @@ class SizeField:
 
     def at(self, xy: np.ndarray) -> np.ndarray:
         """Size at points (n, 2) (explicit fields only)."""
+        xy = np.ascontiguousarray(xy, dtype=np.float64).reshape(-1, 2)
+        if self.G.shape == (1, 1):  # a uniform size: nothing to interpolate (and no kernel to compile)
+            return np.full(len(xy), self.G[0, 0])
         from .kernel.sizing_kernel import grid_sizes
 
-        xy = np.ascontiguousarray(xy, dtype=np.float64).reshape(-1, 2)
         out = np.empty(len(xy))
         grid_sizes(self.G, self.GP, xy, out)
         return out

@@ -82,7 +82,7 @@ def _propagate(bx, by, bh, alpha, x0, y0, dx, dy, nx, ny, cap):
     return lab.reshape(ny, nx)
 
 
-@jit
+@jit(internal=True)
 def _cone_at(x, y, lab, x0, y0, dx, dy, bx, by, bh, alpha, cap, floor_):
     """The field at one point: the lowest of the cones named by the corners of its grid cell."""
     nx = lab.shape[1]

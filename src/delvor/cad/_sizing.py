@@ -199,7 +199,7 @@ def cone_envelope(x, y, h, alpha):
     return out
 
 
-@jit(allocates=True)
+@jit(allocates=True, internal=True)
 def quarter_sources(s, h, off):
     """Points every quarter of the size along each edge ``[a, b)`` of ``off`` (arc lengths ``s`` and sizes
     ``h`` on its grid): the nodes :func:`delvor.cad.edges.place_nodes` would place for ``h / 4``, found in
@@ -307,7 +307,7 @@ def place_pieces(s, h, off, n_min):
     return start, out
 
 
-@jit
+@jit(internal=True)
 def _linspace_into(stop, num, out, at):
     """``out[at:at + num] = np.linspace(0.0, stop, num)`` with numpy's operations (``i * step + 0.0``, the
     last point ``stop`` itself; ``(i / div) * delta`` when the step underflows to zero)."""

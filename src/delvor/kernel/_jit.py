@@ -20,13 +20,16 @@ twice, kernels pass the value as ``np.int64(...)`` / ``np.bool_(...)``.
 A call from one compiled function to another that LLVM does not inline passes each array argument as
 all its fields (pointer, sizes, strides: nine values for a 2-D array), which costs more than the work of
 small helpers that take many arrays. The ones on the insertion path with a single caller or a small body
-(``try_node``, ``size_at``, ``grid_size``, ``_push``, the slot stack, ``chain_is_star``,
-``in_circumcircle``) are inlined by numba (``inline="always"``); the larger ones with several callers
+(``try_node``, ``target_size``, ``grid_size``, ``_push``, the slot stack, ``chain_is_star``,
+``in_circumcircle``) are inlined by numba (``inline="always"``); ``size_at`` (the background
+interpolation, 2 s of compilation when inlined at its two places) is a call behind a read of the
+constant size; the larger ones with several callers
 (``walk``, ``remeshing_block``, ``boundary_chain``, ``fan``) stay calls, since inlining copies a callee
 into every caller and lengthens the compilation from an empty cache. For the same reason the exact
 predicates ``orient2d`` and ``incircle`` (scalar arguments only, a call costs little) are left to LLVM,
 which inlines their filtered fast path anyway: inlining them by numba at each of their call sites cost
-about 2 s of the compilation from an empty cache and nothing at run time.
+about 2 s of the compilation from an empty cache and nothing at run time. Their exact stages are not
+compiled into any kernel at all: they are C functions compiled once and called by name (:func:`c_entry`).
 """
 
 from __future__ import annotations
@@ -35,7 +38,10 @@ import hashlib
 import os
 from pathlib import Path
 
+import llvmlite.binding
 import numba
+from numba.core import types
+from numba.core.registry import CPUDispatcher
 
 # no_cfunc_wrapper: the C-callable wrapper numba builds for every function by default is never used (the
 # kernels are called from Python or from each other), and building it lengthens compilation by about 3 %
@@ -82,7 +88,24 @@ def _drop_stale_cache() -> None:
 _drop_stale_cache()
 
 
-def jit(*args, allocates: bool = False, **kwargs):
+class CompiledOnly(CPUDispatcher):
+    """A kernel function compiled without a Python entry point (``jit(internal=True)``).
+
+    numba builds, for every function it compiles, a CPython wrapper that unboxes each argument (for an
+    array: its type check, buffer and strides) and boxes the result; for a helper that only other kernels
+    call it is never used, and for the helpers of the insertion path it was about 1.6 s of the
+    compilation from an empty cache. Without it a call from Python would jump into nothing, so this
+    dispatcher refuses one.
+    """
+
+    def __call__(self, *args, **kwargs):
+        raise TypeError(
+            f"{self.py_func.__module__}.{self.py_func.__qualname__} is called from compiled kernels only; "
+            "delvor.kernel._jit.python_callable() gives a version that Python can call"
+        )
+
+
+def jit(*args, allocates: bool = False, internal: bool = False, **kwargs):
     """``numba.njit`` with delvor's options; usable bare (``@jit``) or with extra options.
 
     A function that creates arrays says so with ``allocates=True``; every other one is compiled without
@@ -90,8 +113,56 @@ def jit(*args, allocates: bool = False, **kwargs):
     atomic reference-count updates that numba otherwise makes on every array argument at each call (a
     callee that LLVM does not inline increments and decrements each one) cost more than the work of the
     small kernels that the insertion loop calls millions of times.
+
+    A function that only other kernels call says so with ``internal=True``: it is compiled without a
+    Python entry point (:class:`CompiledOnly`).
     """
     options = {**_OPTIONS, "_nrt": allocates, **kwargs}
+    if internal:
+        decorate = _compiled_only(options)
+        return decorate(args[0]) if args else decorate
     if len(args) == 1 and callable(args[0]) and not kwargs:
         return numba.njit(**options)(args[0])
     return numba.njit(*args, **options)
+
+
+def _compiled_only(options: dict):
+    def decorate(py_func):
+        if numba.config.DISABLE_JIT:
+            return py_func
+        # what numba.njit passes to its dispatcher, plus no CPython wrapper
+        targetoptions = {k: v for k, v in options.items() if k != "cache"}
+        targetoptions.update(nopython=True, boundscheck=None, no_cpython_wrapper=True)
+        dispatcher = CompiledOnly(py_func=py_func, locals={}, targetoptions=targetoptions)
+        if options.get("cache"):
+            dispatcher.enable_caching()
+        return dispatcher
+
+    return decorate
+
+
+def python_callable(dispatcher):
+    """A kernel function compiled afresh, outside the cache, with a Python entry point.
+
+    For tests of the functions that have none (``jit(internal=True)``); same source and options. Never
+    cached: numba's cache does not tell the two compilations apart.
+    """
+    drop = ("cache", "nopython", "boundscheck", "no_cpython_wrapper")
+    return numba.njit(**{k: v for k, v in dispatcher.targetoptions.items() if k not in drop})(dispatcher.py_func)
+
+
+def c_entry(py_func, signature: str, symbol: str):
+    """Compile ``py_func`` once, as a C function named ``symbol``, and return a callable for compiled code.
+
+    numba links every compiled callee into each caller and optimises and generates machine code for the
+    whole again: a large callee called from many kernels is compiled as many times. For a rarely taken
+    path with scalar arguments (the exact stages of the predicates) a call through a C symbol avoids
+    that. The C function is compiled (or loaded from the cache) at import; callers refer to it by name,
+    which the JIT resolves when it links them, from the cache too. ``signature``: a numba signature with
+    scalar types, for example ``types.float64(types.float64, types.float64)``.
+    """
+    if numba.config.DISABLE_JIT:  # plain Python throughout: call the function itself
+        return py_func
+    compiled = numba.cfunc(signature, cache=True, fastmath=False, error_model="numpy")(py_func)
+    llvmlite.binding.add_symbol(symbol, compiled.address)
+    return types.ExternalFunction(symbol, signature)

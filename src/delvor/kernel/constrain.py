@@ -16,7 +16,7 @@ from .predicates import incircle, orient2d
 from .topology import FLIP_FAILED, OK, RECOVER_FAILED, corner_of, find_edge, flip, nxt, prv, side_to
 
 
-@jit
+@jit(internal=True)
 def _first_crossing(P, T, N, VT, a, b, limit):
     """Around node ``a``, the triangle whose interior the segment a -> b enters, as (t, left, right).
 
@@ -43,7 +43,7 @@ def _first_crossing(P, T, N, VT, a, b, limit):
     return -1, -1, -1
 
 
-@jit
+@jit(internal=True)
 def _enqueue(EL, ER, head, n, left, right):
     """Append the side (left, right) to the queue EL/ER[head:n], moving the live part to the front when
     the arrays are full. Returns the new (head, n)."""
@@ -60,7 +60,7 @@ def _enqueue(EL, ER, head, n, left, right):
     return head, n + 1
 
 
-@jit
+@jit(internal=True)
 def recover_segment(P, T, N, C, VT, EL, ER, a, b, limit):
     """Make a -> b an edge by flipping the sides it crosses (Sloan's algorithm). Returns (status, node).
 

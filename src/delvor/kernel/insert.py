@@ -30,7 +30,7 @@ CNT_LIVE = 4
 CNT_SIZE = 8
 
 
-@jit(inline="always")
+@jit(internal=True)
 def in_circumcircle(P, T, t, x, y):
     """incircle of triangle ``t`` (counter-clockwise) against (x, y): > 0 strictly inside."""
     a = T[t, 0]
@@ -39,7 +39,7 @@ def in_circumcircle(P, T, t, x, y):
     return incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1], x, y)
 
 
-@jit
+@jit(internal=True)
 def remeshing_block(P, T, N, C, MARK, BLK, cnt, t0, x, y, max_block):
     """Remeshing block B: the triangles whose circumcircle holds (x, y), screened level by level.
 
@@ -85,7 +85,7 @@ def remeshing_block(P, T, N, C, MARK, BLK, cnt, t0, x, y, max_block):
     return n
 
 
-@jit
+@jit(internal=True)
 def boundary_chain(T, N, C, MARK, BLK, n_block, stamp, CA, CB, CO, CC):
     """The chain S of the block's boundary sides, counter-clockwise (section 5.4 algorithm).
 
@@ -141,7 +141,7 @@ def boundary_chain(T, N, C, MARK, BLK, n_block, stamp, CA, CB, CO, CC):
     return -1
 
 
-@jit(inline="always")
+@jit(internal=True)
 def alloc_triangle(T, FREE, cnt):
     """A free triangle slot (reused first, else the next never-used one), or -1 when full."""
     if cnt[CNT_FREE] > 0:
@@ -154,7 +154,7 @@ def alloc_triangle(T, FREE, cnt):
     return -1
 
 
-@jit(inline="always")
+@jit(internal=True)
 def release_triangle(T, N, FREE, cnt, t):
     """Put slot ``t`` back on the free stack."""
     T[t, 0] = -1
@@ -167,7 +167,7 @@ def release_triangle(T, N, FREE, cnt, t):
     cnt[CNT_FREE] += 1
 
 
-@jit(inline="always")
+@jit(internal=True)
 def chain_is_star(P, CA, CB, m, x, y):
     """True when every new triangle [x, S_j] would be strictly counter-clockwise."""
     for j in range(m):
@@ -178,7 +178,7 @@ def chain_is_star(P, CA, CB, m, x, y):
     return True
 
 
-@jit
+@jit(internal=True)
 def fan(P, T, N, C, VT, FREE, cnt, v, BLK, n_block, CA, CB, CO, CC, m, NEWT):
     """Replace the block by the elements [x_v, S_j], j = 1..M, counter-clockwise around node ``v``.
 
@@ -228,7 +228,7 @@ def fan(P, T, N, C, VT, FREE, cnt, v, BLK, n_block, CA, CB, CO, CC, m, NEWT):
     return OK
 
 
-@jit
+@jit(internal=True)
 def insert_node(P, T, N, C, VT, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, v, t_start, walk_limit):
     """Insert node ``v`` (coordinates already in ``P[v]``) by logic (3), locating it from ``t_start``.
 

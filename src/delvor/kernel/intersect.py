@@ -50,13 +50,13 @@ _GOLDEN = 0x9E3779B97F4A7C15
 _MIX = 0xBF58476D1CE4E5B9
 
 
-@jit
+@jit(internal=True)
 def _on_box(ax, ay, bx, by, px, py):
     """Whether p lies in the closed bounding box of a and b (for p collinear with a, b: on the segment)."""
     return min(ax, bx) <= px <= max(ax, bx) and min(ay, by) <= py <= max(ay, by)
 
 
-@jit
+@jit(internal=True)
 def _sgn(v):
     if v > 0.0:
         return 1
@@ -141,7 +141,7 @@ def segment_relation(pts, seg, i, j):
     return REL_NONE, -1
 
 
-@jit
+@jit(internal=True)
 def _cell(v, vmin, h, nmax):
     """Grid column (or row) of coordinate v: monotone non-decreasing in v, clipped to [0, nmax - 1]."""
     c = math.floor((v - vmin) / h)
@@ -152,7 +152,7 @@ def _cell(v, vmin, h, nmax):
     return int(c)
 
 
-@jit
+@jit(internal=True)
 def _spread_bits(v):
     """The low 32 bits of v moved to the even bit positions."""
     v = np.uint64(v) & np.uint64(0xFFFFFFFF)
@@ -164,7 +164,7 @@ def _spread_bits(v):
     return v
 
 
-@jit
+@jit(internal=True)
 def _bucket(cx, cy, lv, size):
     """Bucket of cell (cx, cy) of grid level lv: its Z-order (Morton) key, offset by level, modulo the
     prime table size.
@@ -178,7 +178,7 @@ def _bucket(cx, cy, lv, size):
     return np.int64(key % np.uint64(size))
 
 
-@jit
+@jit(internal=True)
 def _prime_at_least(v):
     p = max(v, 17) | 1
     while True:
@@ -448,7 +448,7 @@ def loop_orientations(pts, loop_offsets):
     return out
 
 
-@jit
+@jit(internal=True)
 def _crosses_ray(ax, ay, bx, by, px, py):
     """Whether segment a-b crosses the ray from p towards +x (half-open rule, exact).
 

@@ -9,7 +9,7 @@ from .predicates import orient2d
 from .topology import nxt
 
 
-@jit
+@jit(internal=True)
 def walk(P, T, N, C, t0, x, y, limit, stop_at_constraint):
     """Walk from triangle ``t0`` towards the point (x, y) through NEXT.
 
@@ -42,7 +42,7 @@ def walk(P, T, N, C, t0, x, y, limit, stop_at_constraint):
     return t, 2
 
 
-@jit
+@jit(internal=True)
 def _hilbert_d(n, x, y):
     """Index of cell (x, y) on the Hilbert curve filling an n x n grid (n a power of two).
 
@@ -67,7 +67,7 @@ def _hilbert_d(n, x, y):
     return d
 
 
-@jit
+@jit(internal=True)
 def bounding_box(P, n):
     """(xmin, ymin, xmax, ymax) of the first ``n`` points."""
     xmin = P[0, 0]

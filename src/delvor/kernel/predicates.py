@@ -41,14 +41,19 @@ Evaluation in three stages, each exact where it answers:
    is possible whenever the binary exponents of the nonzero difference components span at most about
    900 binades for ``orient2d`` and 420 for ``incircle`` (any uniform scale is fine; what counts is the
    spread between the largest difference and the lowest set bit of the smallest one).
-3. **Exact integer arithmetic** for the remaining inputs (differences that overflow near +-1.8e308, or
-   an exponent spread wider than stage 2 allows, e.g. 1e-300 next to 1e300): every coordinate is an
-   integer times a power of two; the determinant is expanded into monomials of the raw coordinates and
-   accumulated in base 2**30 big integers.
+3. **Exact rational arithmetic** for the remaining inputs (differences that overflow near +-1.8e308, or
+   an exponent spread wider than stage 2 allows, e.g. 1e-300 next to 1e300): every double is a
+   ``fractions.Fraction`` (an integer times a power of two), the determinant is evaluated exactly in
+   Python integers and rounded once. Compiled code enters it through a numba object-mode block: such
+   inputs are far outside what a mesh meets (no test of a mesher's path reaches it), so the few
+   microseconds of a call into the interpreter cost nothing, while compiling an integer version into
+   every kernel that calls a predicate cost about 2 s of the compilation from an empty cache.
 
 All functions are numba-compiled (``delvor.kernel._jit.jit``: nopython, no fastmath, so every operation
 is a correctly rounded IEEE-754 double operation with round-to-nearest-even) and can be called from
-Python and from other jitted functions.
+Python and from other jitted functions. Stages 2 and 3 are entered through two C functions compiled
+once at import (``delvor_orient2d_exact``, ``delvor_incircle_exact``, see
+:func:`delvor.kernel._jit.c_entry`), so that a kernel calling a predicate compiles only the filter.
 
 Also here: :func:`circumcenter` and :func:`incenter`, plain floating point helpers for the mesher.
 
@@ -66,12 +71,13 @@ algorithms", IJCAR 2006 (conditions under which Dekker's product stays exact nea
 
 from __future__ import annotations
 
-import itertools
 import math
+from fractions import Fraction
 
+import numba
 import numpy as np
 
-from ._jit import jit
+from ._jit import c_entry, jit
 
 # ---------------------------------------------------------------------------------------------------------
 # constants
@@ -97,54 +103,11 @@ _EXP_LIMIT = 960
 _NO_SCALE = 1 << 30  # returned by _differences: stage 2 cannot take the input
 _ALL_ZERO = -(1 << 30)  # returned by _differences: every difference is zero
 
-_LIMB_BITS = 30
-_LIMB_MASK = (1 << _LIMB_BITS) - 1
-
-
-def _monomial_table(n):
-    """Monomials of the n x n determinant with rows (x_i, y_i, [x_i**2 + y_i**2,] 1).
-
-    Returns ``(factors, signs)``: ``factors[j]`` holds up to four indices into the coordinate vector
-    ``(x_0, y_0, x_1, y_1, ...)`` (-1 = no factor), ``signs[j]`` is +-1.
-
-    Notes
-    -----
-    n = 3 gives the 6 degree-2 monomials of orient2d, n = 4 the 48 degree-4 monomials of incircle (the
-    lift column splits each permutation term in two). Built once at import; numba freezes the arrays as
-    constants.
-    """
-    factors = []
-    signs = []
-    for perm in itertools.permutations(range(n)):
-        inversions = sum(1 for i in range(n) for j in range(i + 1, n) if perm[i] > perm[j])
-        sign = -1 if inversions % 2 else 1
-        # row i takes column perm[i]; columns: 0 = x, 1 = y, (2 = lift,) last = 1
-        choices = [[]]
-        for row, col in enumerate(perm):
-            if col == 0:
-                options = [[2 * row]]
-            elif col == 1:
-                options = [[2 * row + 1]]
-            elif col == 2 and n == 4:
-                options = [[2 * row, 2 * row], [2 * row + 1, 2 * row + 1]]
-            else:
-                options = [[]]
-            choices = [c + o for c in choices for o in options]
-        for c in choices:
-            factors.append(c + [-1] * (4 - len(c)))
-            signs.append(sign)
-    return np.array(factors, dtype=np.int64), np.array(signs, dtype=np.int64)
-
-
-_ORIENT_MONOMIALS, _ORIENT_SIGNS = _monomial_table(3)
-_INCIRCLE_MONOMIALS, _INCIRCLE_SIGNS = _monomial_table(4)
-
-
 # ---------------------------------------------------------------------------------------------------------
 # error-free transformations
 
 
-@jit
+@jit(internal=True)
 def _two_sum(a, b):
     """``(x, y)`` with ``x = fl(a + b)`` and ``x + y = a + b`` exactly.
 
@@ -159,7 +122,7 @@ def _two_sum(a, b):
     return x, (a - av) + (b - bv)
 
 
-@jit
+@jit(internal=True)
 def _fast_two_sum(a, b):
     """``(x, y)`` with ``x = fl(a + b)`` and ``x + y = a + b``, valid when ``|a| >= |b|`` (or a == 0).
 
@@ -172,7 +135,7 @@ def _fast_two_sum(a, b):
     return x, b - (x - a)
 
 
-@jit
+@jit(internal=True)
 def _two_diff(a, b):
     """``(x, y)`` with ``x = fl(a - b)`` and ``x + y = a - b`` exactly.
 
@@ -186,7 +149,7 @@ def _two_diff(a, b):
     return x, (a - av) + (bv - b)
 
 
-@jit
+@jit(internal=True)
 def _split(a):
     """``(hi, lo)`` with ``hi + lo = a``, each fitting in 26 significant bits (Veltkamp/Dekker).
 
@@ -200,7 +163,7 @@ def _split(a):
     return hi, a - hi
 
 
-@jit
+@jit(internal=True)
 def _two_product_split(a, b, bhi, blo):
     """``(x, y)`` with ``x = fl(a * b)`` and ``x + y = a * b`` exactly, ``b`` already split.
 
@@ -218,7 +181,7 @@ def _two_product_split(a, b, bhi, blo):
     return x, alo * blo - err
 
 
-@jit
+@jit(internal=True)
 def _two_product(a, b):
     """``(x, y)`` with ``x = fl(a * b)`` and ``x + y = a * b`` exactly.
 
@@ -238,7 +201,7 @@ def _two_product(a, b):
 # with offsets, keeps the exact stage to one allocation and few array-passing calls.
 
 
-@jit
+@jit(internal=True)
 def _scale_expansion(w, e0, elen, b, h0):
     """``w[h0:] = w[e0 : e0 + elen] * b`` exactly; returns the length (at most ``2 * elen``).
 
@@ -279,7 +242,7 @@ def _scale_expansion(w, e0, elen, b, h0):
     return hlen
 
 
-@jit
+@jit(internal=True)
 def _compress(w, off, n):
     """Compress the expansion ``w[off : off + n]`` in place; returns the new length.
 
@@ -314,7 +277,7 @@ def _compress(w, off, n):
     return top
 
 
-@jit
+@jit(internal=True)
 def _mul_acc(w, e0, elen, f0, flen, o0, olen, t0, sign):
     """``out += sign * e * f`` exactly, ``out = w[o0 : o0 + olen]``; returns the new (compressed) length.
 
@@ -349,7 +312,7 @@ def _mul_acc(w, e0, elen, f0, flen, o0, olen, t0, sign):
     return olen
 
 
-@jit
+@jit(internal=True)
 def _differences(w, npairs, degree):
     """Scale the exact differences ``w[2i] (tail), w[2i + 1] (head)`` by a power of two, in place.
 
@@ -391,7 +354,7 @@ def _differences(w, npairs, degree):
     return s
 
 
-@jit
+@jit(internal=True)
 def _finish(top, shift):
     """The approximate determinant ``top * 2**shift``, nonzero when ``top`` is nonzero.
 
@@ -409,189 +372,54 @@ def _finish(top, shift):
 
 
 # ---------------------------------------------------------------------------------------------------------
-# stage 3: big integers in base 2**30 (int64 limbs)
+# stage 3: exact rational arithmetic in Python, entered from compiled code through numba's object mode
 
 
-@jit
-def _limbs_mul_small(prod, plen, m, tmp):
-    """``prod[:plen] *= m`` for ``0 < m < 2**53``; returns the new length.
-
-    Notes
-    -----
-    Schoolbook product against the two limbs of ``m``; every partial product is below 2**60 and every
-    column sum below 2**33, so int64 never overflows. ``prod`` and ``tmp`` need ``plen + 2`` slots.
-    """
-    lo = m & _LIMB_MASK
-    hi = m >> _LIMB_BITS
-    for i in range(plen + 2):
-        tmp[i] = 0
-    for i in range(plen):
-        a = prod[i]
-        p = a * lo
-        tmp[i] += p & _LIMB_MASK
-        tmp[i + 1] += p >> _LIMB_BITS
-        p = a * hi
-        tmp[i + 1] += p & _LIMB_MASK
-        tmp[i + 2] += p >> _LIMB_BITS
-    carry = 0
-    n = plen + 2
-    for i in range(n):
-        v = tmp[i] + carry
-        prod[i] = v & _LIMB_MASK
-        carry = v >> _LIMB_BITS
-    while n > 1 and prod[n - 1] == 0:
-        n -= 1
-    return n
-
-
-@jit
-def _limbs_normalize(acc):
-    """Propagate carries so that every limb of the nonnegative ``acc`` is below 2**30.
-
-    Notes
-    -----
-    The accumulator is sized so that the final carry is zero.
-    """
-    carry = 0
-    for i in range(acc.shape[0]):
-        v = acc[i] + carry
-        acc[i] = v & _LIMB_MASK
-        carry = v >> _LIMB_BITS
-
-
-@jit(allocates=True)
-def _bigint_determinant(vals, factors, signs):
-    """Exact determinant of the monomial table over the coordinates ``vals``, as an approximate double.
-
-    Notes
-    -----
-    Each coordinate is ``m * 2**e`` with an integer ``|m| < 2**53`` (``frexp``). A monomial is then an
-    integer times ``2**(sum of e)``; positive and negative monomials are accumulated separately at their
-    bit offsets above ``degree * min(e)`` and compared limb by limb. The magnitude is taken from the top
-    three limbs of the difference. Works for every finite input; slow (allocates), used only when
-    stage 2 cannot scale the input.
-    """
-    n = vals.shape[0]
-    degree = 0
-    for k in range(factors.shape[1]):
-        if factors[0, k] >= 0:
-            degree += 1
-    mant = np.zeros(n, np.int64)
-    expo = np.zeros(n, np.int64)
-    emin = 1 << 20
-    emax = -(1 << 20)
-    for i in range(n):
-        v = vals[i]
-        if v != 0.0:
-            f, e = math.frexp(v)
-            mant[i] = np.int64(f * 9007199254740992.0)  # f * 2**53 is an integer
-            expo[i] = e - 53
-            emin = min(emin, e - 53)
-            emax = max(emax, e - 53)
-    if emax < emin:
+def _rounded(det: Fraction) -> float:
+    """The exact ``det`` as a double: correctly rounded, saturated to +-inf, never 0.0 unless exact."""
+    if det == 0:
         return 0.0
-    base = degree * emin
-    nlimbs = (degree * (emax - emin) + 53 * degree) // _LIMB_BITS + 16
-    pos = np.zeros(nlimbs, np.int64)
-    neg = np.zeros(nlimbs, np.int64)
-    prod = np.zeros(16, np.int64)
-    tmp = np.zeros(16, np.int64)
-    for j in range(factors.shape[0]):
-        sgn = signs[j]
-        esum = 0
-        plen = np.intp(1)
-        prod[0] = 1
-        zero = False
-        for k in range(factors.shape[1]):
-            idx = factors[j, k]
-            if idx < 0:
-                continue
-            m = mant[idx]
-            if m == 0:
-                zero = True
-                break
-            if m < 0:
-                sgn = -sgn
-                m = -m
-            esum += expo[idx]
-            plen = _limbs_mul_small(prod, plen, m, tmp)
-        if zero:
-            continue
-        off = esum - base
-        q = off // _LIMB_BITS
-        r = off % _LIMB_BITS
-        acc = pos if sgn > 0 else neg
-        for i in range(plen):
-            w = prod[i] << r
-            acc[q + i] += w & _LIMB_MASK
-            acc[q + i + 1] += w >> _LIMB_BITS
-    _limbs_normalize(pos)
-    _limbs_normalize(neg)
-    sign = 0
-    for i in range(nlimbs - 1, -1, -1):
-        if pos[i] != neg[i]:
-            sign = 1 if pos[i] > neg[i] else -1
-            break
-    if sign == 0:
-        return 0.0
-    big = pos if sign > 0 else neg
-    small = neg if sign > 0 else pos
-    borrow = 0
-    top = 0
-    for i in range(nlimbs):
-        v = big[i] - small[i] - borrow
-        if v < 0:
-            v += 1 << _LIMB_BITS
-            borrow = 1
-        else:
-            borrow = 0
-        big[i] = v
-        if v != 0:
-            top = i
-    approx = 0.0
-    lowest = top - 2 if top >= 2 else 0
-    for i in range(top, lowest - 1, -1):
-        approx = approx * 1073741824.0 + np.float64(big[i])
-    return _finish(sign * approx, _LIMB_BITS * lowest + base)
+    sign = 1.0 if det > 0 else -1.0
+    try:
+        v = float(det)
+    except OverflowError:
+        return sign * math.inf
+    return v if v != 0.0 else sign * _TINY
 
 
-@jit(allocates=True)
+def _orient2d_rational(ax, ay, bx, by, cx, cy):
+    """Stage 3 of :func:`orient2d` in Python: every double is a rational, the determinant exact."""
+    ax, ay, bx, by, cx, cy = (Fraction(v) for v in (ax, ay, bx, by, cx, cy))
+    return _rounded((ax - cx) * (by - cy) - (ay - cy) * (bx - cx))
+
+
+def _incircle_rational(ax, ay, bx, by, cx, cy, dx, dy):
+    """Stage 3 of :func:`incircle` in Python: the lifted 3 x 3 determinant in exact rationals."""
+    ax, ay, bx, by, cx, cy, dx, dy = (Fraction(v) for v in (ax, ay, bx, by, cx, cy, dx, dy))
+    adx, ady, bdx, bdy, cdx, cdy = ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy
+    return _rounded(
+        (adx * adx + ady * ady) * (bdx * cdy - cdx * bdy)
+        + (bdx * bdx + bdy * bdy) * (cdx * ady - adx * cdy)
+        + (cdx * cdx + cdy * cdy) * (adx * bdy - bdx * ady)
+    )
+
+
+# nogil=False: an object-mode block takes the GIL whoever calls it (numba warns when a nogil function
+# holds one); the callers keep nogil.
+@jit(nogil=False)
 def _orient2d_bigint(ax, ay, bx, by, cx, cy):
-    """Stage 3 of :func:`orient2d`: exact integer evaluation for any finite input.
-
-    Notes
-    -----
-    The 3 x 3 determinant with rows (x, y, 1) expanded into 6 monomials of the raw coordinates.
-    """
-    vals = np.empty(6, np.float64)
-    vals[0] = ax
-    vals[1] = ay
-    vals[2] = bx
-    vals[3] = by
-    vals[4] = cx
-    vals[5] = cy
-    return _bigint_determinant(vals, _ORIENT_MONOMIALS, _ORIENT_SIGNS)
+    """Stage 3 of :func:`orient2d`: exact evaluation for any finite input (:func:`_orient2d_rational`)."""
+    with numba.objmode(r="float64"):
+        r = _orient2d_rational(ax, ay, bx, by, cx, cy)
+    return r
 
 
-@jit(allocates=True)
+@jit(nogil=False)
 def _incircle_bigint(ax, ay, bx, by, cx, cy, dx, dy):
-    """Stage 3 of :func:`incircle`: exact integer evaluation for any finite input.
-
-    Notes
-    -----
-    The 4 x 4 determinant with rows (x, y, x**2 + y**2, 1), which equals the 3 x 3 determinant of the
-    differences to d, expanded into 48 monomials of degree four in the raw coordinates.
-    """
-    vals = np.empty(8, np.float64)
-    vals[0] = ax
-    vals[1] = ay
-    vals[2] = bx
-    vals[3] = by
-    vals[4] = cx
-    vals[5] = cy
-    vals[6] = dx
-    vals[7] = dy
-    return _bigint_determinant(vals, _INCIRCLE_MONOMIALS, _INCIRCLE_SIGNS)
+    """Stage 3 of :func:`incircle`: exact evaluation for any finite input (:func:`_incircle_rational`)."""
+    with numba.objmode(r="float64"):
+        r = _incircle_rational(ax, ay, bx, by, cx, cy, dx, dy)
+    return r
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -694,6 +522,21 @@ def _incircle_exact(ax, ay, bx, by, cx, cy, dx, dy):
     return _finish(w[det + n - 1], -4 * s)
 
 
+def _orient2d_stage2(ax, ay, bx, by, cx, cy):
+    return _orient2d_exact(ax, ay, bx, by, cx, cy)
+
+
+def _incircle_stage2(ax, ay, bx, by, cx, cy, dx, dy):
+    return _incircle_exact(ax, ay, bx, by, cx, cy, dx, dy)
+
+
+# Stages 2 and 3 compiled once as C functions: every kernel that calls a predicate links only its filter
+# and a call by name (compiling them into each caller cost about 5 s of the compilation from an empty
+# cache). Own Python functions, so that their cache files are not the dispatchers' above.
+_orient2d_slow = c_entry(_orient2d_stage2, numba.float64(*[numba.float64] * 6), "delvor_orient2d_exact")
+_incircle_slow = c_entry(_incircle_stage2, numba.float64(*[numba.float64] * 8), "delvor_incircle_exact")
+
+
 # ---------------------------------------------------------------------------------------------------------
 # public predicates
 
@@ -716,7 +559,8 @@ def orient2d(ax, ay, bx, by, cx, cy):
     Notes
     -----
     Filter: ``|det| > (3 + 64 eps) eps (|detleft| + |detright|) + 2**-1022`` decides the sign with 4
-    subtractions, 2 multiplications and no allocation; otherwise :func:`_orient2d_exact`. The filter
+    subtractions, 2 multiplications and no allocation; otherwise :func:`_orient2d_exact` (through its C
+    entry point, see :func:`delvor.kernel._jit.c_entry`). The filter
     gives up on overflow (the bound is then inf or NaN) and near underflow (the absolute guard), so the
     sign is exact for every finite input.
     """
@@ -732,7 +576,7 @@ def orient2d(ax, ay, bx, by, cx, cy):
     errbound = _ORIENT_COEF * (abs(detleft) + abs(detright)) + _UNDERFLOW_GUARD
     if det > errbound or -det > errbound:
         return det
-    return _orient2d_exact(ax, ay, bx, by, cx, cy)
+    return _orient2d_slow(ax, ay, bx, by, cx, cy)
 
 
 @jit
@@ -758,7 +602,7 @@ def incircle(ax, ay, bx, by, cx, cy, dx, dy):
     Filter: ``|det| > (10 + 256 eps) eps * permanent + 2**-1022 * (1 + alift + blift + clift)``, where the
     permanent is the determinant expression with absolute values of the 2 x 2 minors' products. The
     second term bounds the absolute error of underflowing products, which the lifts amplify. Otherwise
-    :func:`_incircle_exact`. No allocation on the filtered path.
+    :func:`_incircle_exact` (through its C entry point). No allocation on the filtered path.
     """
     ax = float(ax)
     ay = float(ay)
@@ -796,7 +640,7 @@ def incircle(ax, ay, bx, by, cx, cy, dx, dy):
     errbound = _INCIRCLE_COEF * permanent + _UNDERFLOW_GUARD * (1.0 + (alift + blift + clift))
     if det > errbound or -det > errbound:
         return det
-    return _incircle_exact(ax, ay, bx, by, cx, cy, dx, dy)
+    return _incircle_slow(ax, ay, bx, by, cx, cy, dx, dy)
 
 
 # ---------------------------------------------------------------------------------------------------------

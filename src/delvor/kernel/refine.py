@@ -25,7 +25,7 @@ from ._jit import jit
 from .insert import CNT_POINTS, boundary_chain, chain_is_star, fan, remeshing_block
 from .locate import walk
 from .predicates import orient2d
-from .sizing_kernel import size_at
+from .sizing_kernel import target_size
 from .topology import FULL_POINTS, FULL_TRIANGLES, MAX_POINTS, OK, WALK_FAILED, nxt
 
 # refinement statistics (RS array)
@@ -41,7 +41,7 @@ SQRT2 = math.sqrt(2.0)
 SQRT3 = math.sqrt(3.0)
 
 
-@jit
+@jit(internal=True)
 def prospective_node(ax, ay, bx, by, cx, cy):
     """Prospective node of eq. (4): x_j = (1 - w) x_I + w x_C, w = 2 R_I / R_C.
 
@@ -78,7 +78,7 @@ def prospective_node(ax, ay, bx, by, cx, cy):
     return x, y, rc, ri
 
 
-@jit
+@jit(internal=True)
 def frontal_node(ax, ay, bx, by, cx, cy, h):
     """Frontal node on the shortest side (see ``frontal_node_on``)."""
     l0 = (bx - ax) ** 2 + (by - ay) ** 2
@@ -92,7 +92,7 @@ def frontal_node(ax, ay, bx, by, cx, cy, h):
     return frontal_node_on(ax, ay, bx, by, cx, cy, h, np.int64(2))
 
 
-@jit
+@jit(internal=True)
 def frontal_node_on(ax, ay, bx, by, cx, cy, h, side):
     """Frontal prospective node: on the perpendicular bisector of the shortest side, where the new
     triangle on that side gets circumradius rho = max(h / sqrt(3), l / 2) (side h equilateral), but no
@@ -125,7 +125,7 @@ def frontal_node_on(ax, ay, bx, by, cx, cy, h, side):
     return mx + d * nx, my + d * ny
 
 
-@jit
+@jit(internal=True)
 def prospective_centres(ax, ay, bx, by, cx, cy):
     """Circumcentre (x, y), circumradius and inradius of a triangle."""
     bax = bx - ax
@@ -144,7 +144,7 @@ def prospective_centres(ax, ay, bx, by, cx, cy):
     return ax + ux, ay + uy, math.sqrt(ux * ux + uy * uy), ri
 
 
-@jit
+@jit(internal=True)
 def min_angle_sin2(ax, ay, bx, by, cx, cy):
     """sin^2 of the smallest angle of a triangle (from the shortest side, opposite the smallest angle)."""
     l0 = (bx - ax) ** 2 + (by - ay) ** 2
@@ -163,7 +163,7 @@ def min_angle_sin2(ax, ay, bx, by, cx, cy):
     return d * d / den
 
 
-@jit(inline="always")
+@jit(internal=True)
 def _push(Q, INQ, qs, t):
     if INQ[t] != 0:
         return
@@ -175,7 +175,7 @@ def _push(Q, INQ, qs, t):
     INQ[t] = 1
 
 
-@jit
+@jit(internal=True)
 def _clear_ring(INQ, qs):
     qs[0] = 0
     qs[1] = 0
@@ -209,7 +209,7 @@ def seed_bad_shapes(P, T, Q, INQ, qs, high, sin2_min):
             _push(Q, INQ, qs, t)
 
 
-@jit
+@jit(internal=True)
 def incentre(ax, ay, bx, by, cx, cy):
     """The centre of the inscribed circle: the corners weighted by the lengths of the opposite sides."""
     la = math.sqrt((cx - bx) ** 2 + (cy - by) ** 2)
@@ -219,7 +219,7 @@ def incentre(ax, ay, bx, by, cx, cy):
     return (la * ax + lb * bx + lc * cx) / per, (la * ay + lb * by + lc * cy) / per
 
 
-@jit
+@jit(internal=True)
 def _segment_distance2(P, a, b, x, y):
     """Squared distance from (x, y) to the segment a - b."""
     ax, ay = P[a, 0], P[a, 1]
@@ -262,7 +262,7 @@ def try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, I
             q = T[tc, nxt(i)]
             if orient2d(P[p, 0], P[p, 1], P[q, 0], P[q, 1], xj, yj) <= 0.0:
                 return OK, TRY_LOCATION
-    dj_target, tb = size_at(G, GP, P, BT, BN, BH, BGT, T[tc, 0], xj, yj)  # D_j, eq. (6)
+    dj_target, tb = target_size(G, GP, P, C, BT, BN, BH, BGT, T[tc, 0], xj, yj)  # D_j, eq. (6)
     lim = spacing_factor * dj_target
     lim2 = lim * lim
     # spacing test as printed in section 5.2, step 3: the sides from x_j to the corners P, Q, R of the
@@ -360,7 +360,7 @@ def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ
         xj, yj, rc, ri = prospective_node(ax, ay, bx, by, cx, cy)
         gx = (ax + bx + cx) / 3.0
         gy = (ay + by + cy) / 3.0
-        dc, _ = size_at(G, GP, P, BT, BN, BH, BGT, a, gx, gy)
+        dc, _ = target_size(G, GP, P, C, BT, BN, BH, BGT, a, gx, gy)
         too_big = rc > size_ratio * dc / SQRT3
         bad_shape = min_angle_sin2(ax, ay, bx, by, cx, cy) < sin2_min
         if not (too_big or bad_shape):

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ._jit import jit
 from .locate import walk
 
@@ -32,7 +34,7 @@ def grid_size(G, GP, x, y):
     return (1 - u) * (1 - w) * G[j, i] + u * (1 - w) * G[j, i1] + (1 - u) * w * G[j1, i] + u * w * G[j1, i1]
 
 
-@jit
+@jit(internal=True)
 def area_coordinates(P, a, b, c, x, y):
     """Area coordinates L_a, L_b, L_c of (x, y) in the triangle (a, b, c)."""
     ax, ay = P[a, 0], P[a, 1]
@@ -46,8 +48,8 @@ def area_coordinates(P, a, b, c, x, y):
     return 1.0 - lb - lc, lb, lc
 
 
-@jit(inline="always")
-def size_at(G, GP, P, BT, BN, BH, BGT, hint, x, y):
+@jit(internal=True)
+def size_at(G, GP, P, C, BT, BN, BH, BGT, hint, x, y):
     """Target spacing D at (x, y) and the background element holding it (-1 for a grid size).
 
     Implicit mode (empty grid): D = d_k L_k (eq. 6) over the *background* elements, as the paper says:
@@ -55,20 +57,35 @@ def size_at(G, GP, P, BT, BN, BH, BGT, hint, x, y):
     d_k of eq. (5) in ``BH``. The background element is found by a walk through its NEXT array ``BN``
     from ``BGT[hint]``, the background element of a nearby node. Interpolating over the background,
     not over the current mesh, keeps the spacing from drifting down generation by generation.
-    Explicit mode: the background grid.
+    Explicit mode: the background grid. ``C`` is the mesh's constraint flags, passed on to the walk
+    (which does not read them when it is not to stop at constraints) so that ``walk`` is compiled for one
+    signature only.
     """
     if G.shape[0] != 0:
         return grid_size(G, GP, x, y), -1
     t0 = BGT[hint]
     if t0 < 0:
         t0 = 0
-    tb, code = walk(P, BT, BN, BN, t0, x, y, BT.shape[0] + 16, False)
+    tb, code = walk(P, BT, BN, C, t0, x, y, BT.shape[0] + 16, np.bool_(False))
     a, b, c = BT[tb, 0], BT[tb, 1], BT[tb, 2]
     la, lb, lc = area_coordinates(P, a, b, c, x, y)
     d = la * BH[a] + lb * BH[b] + lc * BH[c]  # eq. (6)
     lo = min(BH[a], min(BH[b], BH[c]))
     hi = max(BH[a], max(BH[b], BH[c]))
     return min(max(d, lo), hi), tb
+
+
+@jit(inline="always")
+def target_size(G, GP, P, C, BT, BN, BH, BGT, hint, x, y):
+    """:func:`size_at`, with a constant size (a 1 x 1 grid) read in place.
+
+    The insertion loop asks for the size twice per element tested; a call to ``size_at`` passes eight
+    arrays, which costs more than reading the one value most meshes have. ``size_at`` itself stays a
+    call: inlined at both places it lengthened the compilation from an empty cache by 2 s.
+    """
+    if G.shape[0] == 1 and G.shape[1] == 1:
+        return G[0, 0], np.int64(-1)
+    return size_at(G, GP, P, C, BT, BN, BH, BGT, hint, x, y)
 
 
 @jit

@@ -45,7 +45,7 @@ def star(T, N, VT, v, RING, limit):
     return -1
 
 
-@jit
+@jit(internal=True)
 def shape_measures(ax, ay, bx, by, cx, cy):
     """(gamma, sin^2 of the smallest angle) of a triangle; both 0 for a flat or inverted one."""
     l0 = (bx - ax) ** 2 + (by - ay) ** 2

@@ -28,19 +28,19 @@ DUPLICATE = 10  # a point coincides with an existing node
 INVALID_STATE = 11  # an inconsistency was detected
 
 
-@jit
+@jit(internal=True)
 def nxt(i):
     """Side / corner after ``i`` (i + 1 mod 3)."""
     return i + 1 if i < 2 else 0
 
 
-@jit
+@jit(internal=True)
 def prv(i):
     """Side / corner before ``i`` (i + 2 mod 3)."""
     return i - 1 if i > 0 else 2
 
 
-@jit(inline="always")
+@jit(internal=True)
 def side_to(N, t, u):
     """Index of the side of ``t`` across which ``u`` lies, or -1."""
     for i in range(3):
@@ -49,7 +49,7 @@ def side_to(N, t, u):
     return -1
 
 
-@jit(inline="always")
+@jit(internal=True)
 def side_with(T, t, a, b):
     """Index of the side of ``t`` running from node ``a`` to node ``b``, or -1."""
     for i in range(3):
@@ -58,7 +58,7 @@ def side_with(T, t, a, b):
     return -1
 
 
-@jit(inline="always")
+@jit(internal=True)
 def corner_of(T, t, v):
     """Index of corner ``v`` in triangle ``t``, or -1."""
     for k in range(3):
@@ -67,7 +67,7 @@ def corner_of(T, t, v):
     return -1
 
 
-@jit(inline="always")
+@jit(internal=True)
 def relink(N, outer, old, new):
     """Make the side of ``outer`` that faced ``old`` face ``new`` (no-op for ``outer == -1``)."""
     if outer >= 0:
