@@ -138,6 +138,27 @@ def test_implicit_spacing_follows_the_boundary_spacing():
     assert q.min_angle > 25 and q.gamma_mean > 0.95
 
 
+@pytest.mark.parametrize("offset", [0.0, 6e4, -3e3])
+def test_implicit_spacing_far_from_a_finely_divided_hole_is_the_outer_spacing(offset):
+    """Eq. (6) is interpolated over the boundary triangulation. A point is located in it by a walk; over the
+    domain's elements alone the walk stops at the hole's boundary whenever the hole lies between its start
+    and the point, and the hole's spacing (1:100 here) then spread outwards from element to element (at one
+    placement refinement did not end). The walk goes through the whole triangulation in the fictitious
+    rectangle, so the spacing away from the hole follows the outer boundary, wherever the domain lies."""
+    outer = polyline([(0, 0), (1, 0), (1, 1), (0, 1)], 0.1)
+    hole = circle(0.5, 0.5, 0.1, 0.001)[::-1]
+    rot = np.array([[math.cos(0.3), -math.sin(0.3)], [math.sin(0.3), math.cos(0.3)]])
+    m = delvor.triangulate([outer @ rot.T + offset, hole @ rot.T + offset], None)
+    p = (m.points - offset) @ rot  # back in the square's frame
+    c = p[m.triangles].mean(axis=1)
+    e = np.linalg.norm(p[m.triangles[:, 0]] - p[m.triangles[:, 1]], axis=1)
+    corners = np.linalg.norm(c - 0.5, axis=1) > 0.55  # the square's corners, at least 0.45 from the hole
+    assert e[corners].mean() > 0.05, e[corners].mean()
+    assert 7_000 < len(m.triangles) < 9_500, len(m.triangles)
+    q = m.quality()
+    assert q.min_angle > 25 and q.gamma_mean > 0.9
+
+
 def test_spacing_test_keeps_new_nodes_apart():
     # eq. (8): no node is accepted closer than D / sqrt(2) to a node it would be joined to
     h = 0.05

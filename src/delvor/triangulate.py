@@ -177,6 +177,13 @@ def triangulate(
         if status != st.OK:
             raise _fail(status, f"segment {k} {tuple(seg[k])}" + (f" (node {node} lies on it)" if node >= 0 else ""))
         _lawson_all(ws, nb)
+    if field.implicit:
+        # the background of eq. (6) is the whole boundary triangulation in the fictitious rectangle, kept
+        # before the outside goes: it is convex, so the walk that locates a point in it never has to cross
+        # a hole (in the domain's triangulation alone it stops at the hole's boundary, in an element of the
+        # hole's spacing, however far from the hole the point is)
+        whole = ws.live_triangles()
+        background = ws.T[whole], ws.N[whole], whole
     status, kept = remove_exterior(ws.T, ws.N, ws.C, seg, ws.FREE, ws.cnt, ws.VT, ws.STK, nb, walk_limit)
     if status != st.OK:
         raise _fail(status, "exterior removal")
@@ -198,11 +205,14 @@ def triangulate(
                 f"than max_points={max_points:,}: node {k} at ({ws.P[k, 0]:.6g}, {ws.P[k, 1]:.6g}) is "
                 f"{ws.H[k]:.3g} from its nearest neighbour; give an explicit size or a larger max_points"
             )
-        # the boundary triangulation is the background mesh of eq. (6)
+        # the boundary triangulation is the background mesh of eq. (6); a point of the domain lies in one
+        # of its inside elements, the outside ones (the rectangle's corners among their nodes) are only
+        # walked through
+        bt, bn, whole = background
+        ws.H[nb:nb + 4] = ws.H[:nb].max()  # the rectangle's corners: never interpolated, kept finite
         tmap = np.full(ws.T.shape[0], -1, dtype=np.int64)
-        tmap[live] = np.arange(len(live))
-        bn = ws.N[live]
-        ws.set_background(tri, np.where(bn >= 0, tmap[np.maximum(bn, 0)], -1), ws.H[: ws.P.shape[0]])
+        tmap[whole] = np.arange(len(whole))
+        ws.set_background(bt, np.where(bn >= 0, tmap[np.maximum(bn, 0)], -1), ws.H[: ws.P.shape[0]])
     else:
         ws.H[:nb] = field.at(dom.points)
     # every loop has a bound: refinement may not run past a generous multiple of the expected node count
