@@ -19,17 +19,21 @@ twice, kernels pass the value as ``np.int64(...)`` / ``np.bool_(...)``.
 
 A call from one compiled function to another that LLVM does not inline passes each array argument as
 all its fields (pointer, sizes, strides: nine values for a 2-D array), which costs more than the work of
-small helpers that take many arrays. The ones on the insertion path with a single caller or a small body
-(``try_node``, ``target_size``, ``grid_size``, ``_push``, the slot stack, ``chain_is_star``,
-``in_circumcircle``) are inlined by numba (``inline="always"``); ``size_at`` (the background
-interpolation, 2 s of compilation when inlined at its two places) is a call behind a read of the
-constant size; the larger ones with several callers
-(``walk``, ``remeshing_block``, ``boundary_chain``, ``fan``) stay calls, since inlining copies a callee
-into every caller and lengthens the compilation from an empty cache. For the same reason the exact
-predicates ``orient2d`` and ``incircle`` (scalar arguments only, a call costs little) are left to LLVM,
-which inlines their filtered fast path anyway: inlining them by numba at each of their call sites cost
-about 2 s of the compilation from an empty cache and nothing at run time. Their exact stages are not
-compiled into any kernel at all: they are C functions compiled once and called by name (:func:`c_entry`).
+small helpers that take many arrays. Where LLVM does not inline such a helper by itself and the time
+shows, numba inlines it (``inline="always"``): ``try_node`` and ``target_size`` in the insertion loop,
+``flip`` and ``is_locally_delaunay`` in the Lawson pass, ``star`` and the shape-cache helpers in the
+smoothing pass. Every other helper is a plain call (LLVM inlines the small ones, ``_push``,
+``chain_is_star``, the side and slot helpers, at no compilation cost); ``size_at`` (the background
+interpolation, 2 s of compilation when inlined at its two places) is a call behind an in-place read of a
+constant size, and the larger ones with several callers (``walk``, ``remeshing_block``,
+``boundary_chain``, ``fan``) stay calls, since numba's inlining copies a callee into every caller and
+lengthens the compilation from an empty cache. For the same reason the exact predicates ``orient2d``
+and ``incircle`` (scalar arguments only, a call costs little) are left to LLVM, which inlines their
+filtered fast path anyway. Their exact stages are not compiled into any kernel at all: they are C
+functions compiled once and called by name (:func:`c_entry`).
+
+Helpers that only other kernels call are compiled without numba's Python entry point
+(``jit(internal=True)``, :class:`CompiledOnly`); tests call them through :func:`python_callable`.
 """
 
 from __future__ import annotations
@@ -93,7 +97,7 @@ class CompiledOnly(CPUDispatcher):
 
     numba builds, for every function it compiles, a CPython wrapper that unboxes each argument (for an
     array: its type check, buffer and strides) and boxes the result; for a helper that only other kernels
-    call it is never used, and for the helpers of the insertion path it was about 1.6 s of the
+    call it is never used, and for the helpers that the mesher calls it was about 1.2 s of the
     compilation from an empty cache. Without it a call from Python would jump into nothing, so this
     dispatcher refuses one.
     """
@@ -145,13 +149,14 @@ def python_callable(dispatcher):
     """A kernel function compiled afresh, outside the cache, with a Python entry point.
 
     For tests of the functions that have none (``jit(internal=True)``); same source and options. Never
-    cached: numba's cache does not tell the two compilations apart.
+    cached: numba keys its cache files by function and signature, so this compilation and the
+    dispatcher's would share entries.
     """
     drop = ("cache", "nopython", "boundscheck", "no_cpython_wrapper")
     return numba.njit(**{k: v for k, v in dispatcher.targetoptions.items() if k not in drop})(dispatcher.py_func)
 
 
-def c_entry(py_func, signature: str, symbol: str):
+def c_entry(py_func, signature, symbol: str):
     """Compile ``py_func`` once, as a C function named ``symbol``, and return a callable for compiled code.
 
     numba links every compiled callee into each caller and optimises and generates machine code for the
