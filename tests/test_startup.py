@@ -1,5 +1,5 @@
-"""Start-up: ``import delvor`` compiles and loads no kernel, and a fresh process meshing a square with the
-numba cache warm compiles nothing and loads only the kernels ``triangulate`` uses.
+"""Start-up: ``import delvor`` imports no compiled kernel (nor numba), and a fresh process meshing a square
+with the numba cache warm compiles nothing and loads only the kernels ``triangulate`` uses.
 
 Each check runs in a fresh subprocess with this process's environment (so the same ``NUMBA_CACHE_DIR``)
 and counts numba's dispatchers (:func:`delvor._diagnostics.kernel_dispatchers`). No time is asserted:
@@ -31,10 +31,17 @@ def _kernels(mode: str) -> dict:
 
 
 def test_import_compiles_and_loads_no_kernel():
-    """No kernel dispatcher is compiled or loaded by ``import delvor``. (The exact predicates' two C entry
-    points are, at the import of ``delvor.kernel.predicates``: kernels loaded from the cache call them by
-    name, so they must exist before any kernel does.)"""
     assert _kernels("import") == {}
+
+
+def test_import_does_not_import_numba():
+    """The compiled kernel is imported on the first mesh (with it numba, and the exact predicates' C entry
+    points, which kernels loaded from the cache call by name), not by ``import delvor``."""
+    code = "import sys, delvor; print(sorted(m for m in sys.modules if m == 'numba' or m.startswith('delvor.kernel.')))"
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                          env=dict(os.environ), check=False)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "['delvor.kernel.status']"
 
 
 def test_warm_square_compiles_nothing_and_loads_only_its_kernels():

@@ -40,7 +40,9 @@ from fractions import Fraction
 import numpy as np
 
 from .errors import DuplicateNodes, InvalidGeometry, InvalidInput, SelfIntersection
-from .kernel import intersect as _k
+
+# the compiled checks (kernel/intersect.py, numba) are imported by the functions that call them, on
+# first use: ``import delvor`` stays free of numba
 
 __all__ = ["MAX_COORDINATE", "MIN_EXTENT", "Domain", "loop_area", "prepare_domain"]
 
@@ -87,6 +89,8 @@ class Domain:
 
 def loop_area(points) -> float:
     """Signed (shoelace) area of the closed loop through ``points``: > 0 if counter-clockwise."""
+    from .kernel import intersect as _k
+
     p = np.ascontiguousarray(points, dtype=np.float64)
     if p.ndim != 2 or p.shape[1] != 2:
         raise InvalidInput(f"loop_area expects an (n, 2) array, got shape {p.shape}")
@@ -294,6 +298,8 @@ def _crossing_point(points, segments, i, j):
 
 
 def _intersection_error(points, segments, offsets, i, j) -> SelfIntersection:
+    from .kernel import intersect as _k
+
     where = _Where(points, segments, offsets)
     rel, node = _k.segment_relation(points, segments, i, j)
     first, second = where.segment(i), where.segment(j)
@@ -331,6 +337,8 @@ def _intersection_error(points, segments, offsets, i, j) -> SelfIntersection:
 
 def prepare_domain(loops) -> Domain:
     """Validate boundary loops and return the :class:`Domain` they describe (see the module docs)."""
+    from .kernel import intersect as _k
+
     if isinstance(loops, Domain):
         return loops
     arrays = [_loop_array(k, r) for k, r in enumerate(_raw_loops(loops))]

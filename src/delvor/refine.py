@@ -9,19 +9,21 @@ done: where the new size is larger than the current elements, the mesh is left u
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import InvalidInput, InvalidSize, KernelFailure, TooManyPoints
-from .kernel import topology as st
-from .kernel.adapt import refine_candidates, split_boundary_side
-from .kernel.refine import RS_INSERTED, RS_TESTED
-from .kernel.smooth import cache_star_shapes, smooth_pass
-from .kernel.state import Workspace
-from .kernel.topology import compact_elements, find_edge
+from .kernel import status as st
+from .kernel.status import RS_INSERTED, RS_TESTED
 from .mesh2d import Mesh2D
 from .sizing import make_size_field
 from .surface import SurfaceMesh
+
+if TYPE_CHECKING:
+    from .kernel.state import Workspace
+
+# The compiled kernel (numba) is imported by the functions that call it, on first use.
 
 __all__ = ["refine"]
 
@@ -173,6 +175,8 @@ def _graded_grid(field, beta: float):
 
 
 def _workspace(points, triangles, neighbors, node_size, background: bool = True) -> Workspace:
+    from .kernel.state import Workspace
+
     n, m = len(points), len(triangles)
     ws = Workspace(0, n + n // 8 + 1024)  # spare room for the new nodes; it grows when more are needed
     while ws.T.shape[0] < m + m // 8 + 2048:
@@ -219,6 +223,9 @@ def _split_boundary(ws: Workspace, field, segments: np.ndarray, limit: int) -> N
 def _split_side(ws: Workspace, a: int, b: int, x: float, y: float, h: float, check_only: bool = False):
     """Split the boundary side a -> b of the workspace at (x, y) (on or near it). Returns (status, node);
     node -2 when the side is not a boundary side of the mesh."""
+    from .kernel.adapt import split_boundary_side
+    from .kernel.topology import find_edge
+
     t, i = find_edge(ws.T, ws.N, ws.VT, a, b, 10_000)
     if t < 0 or ws.N[t, i] >= 0:
         return st.INVALID_STATE, -2
@@ -292,6 +299,8 @@ class _Refinement:
         if self.h_old.shape[0] < ws.P.shape[0]:
             self.h_old = np.concatenate([self.h_old, np.full(ws.P.shape[0] - self.h_old.shape[0], np.inf)])
         ws.INQ[:] = 0
+        from .kernel.adapt import refine_candidates
+
         return int(refine_candidates(ws.P, ws.T, ws.H, self.h_old, int(ws.cnt[1]), self.n_old, self.field.G,
                                      self.field.GP, ws.Q, ws.INQ, ws.qs, sizes))
 
@@ -325,6 +334,7 @@ class _Refinement:
 
     def smooth(self) -> None:
         """Eqs. (9)-(10) over the new nodes, each pass followed by Delaunay flips around the moved ones."""
+        from .kernel.smooth import cache_star_shapes, smooth_pass
         from .triangulate import _lawson, _lawson_all
 
         ws, n_old = self.ws, self.n_old
@@ -375,6 +385,8 @@ def _encroached_sides(ws: Workspace, field, elems: np.ndarray, sin2: float) -> n
 
 
 def _mesh_from_workspace(ws: Workspace, mesh: Mesh2D) -> Mesh2D:
+    from .kernel.topology import compact_elements
+
     n = int(ws.cnt[0])
     tri, nbr = compact_elements(ws.T, ws.N, int(ws.cnt[1]))
     # boundary segments in the input order, each original segment followed along its new pieces

@@ -17,23 +17,22 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .domain import prepare_domain
 from .errors import InvalidInput, KernelFailure, TooManyPoints
-from .kernel import topology as st
-from .kernel.constrain import flag_segments, lawson, recover_segments, remove_exterior
-from .kernel.insert import boundary_triangulation
-from .kernel.locate import insertion_order, spatial_renumber
-from .kernel.refine import RS_INSERTED, RS_REJECT_LOCATION, RS_REJECT_SHAPE, RS_REJECT_SPACING, RS_TESTED
-from .kernel.refine import refine as _refine
-from .kernel.refine import seed_bad_shapes, seed_queue
-from .kernel.smooth import cache_shapes, smooth_pass
-from .kernel.state import Workspace
+from .kernel import status as st
+from .kernel.status import RS_INSERTED, RS_REJECT_LOCATION, RS_REJECT_SHAPE, RS_REJECT_SPACING, RS_TESTED
 from .mesh2d import Mesh2D
 from .sizing import make_size_field
+
+if TYPE_CHECKING:
+    from .kernel.state import Workspace
+
+# The compiled kernel (numba) is imported by the functions that call it, on the first mesh: ``import
+# delvor`` stays free of numba.
 
 __all__ = ["triangulate"]
 
@@ -127,6 +126,13 @@ def triangulate(
     seed
         Seed of the randomized insertion order (same input and seed, same mesh, bit for bit).
     """
+    from .kernel.constrain import flag_segments, recover_segments, remove_exterior
+    from .kernel.insert import boundary_triangulation
+    from .kernel.locate import insertion_order, spatial_renumber
+    from .kernel.refine import seed_bad_shapes, seed_queue
+    from .kernel.smooth import cache_shapes, smooth_pass
+    from .kernel.state import Workspace
+
     t_start = time.perf_counter()
     dom = prepare_domain(loops)
     min_angle = _option(min_angle, "min_angle", 0.0, 34.0)
@@ -311,6 +317,8 @@ def _describe(size, exp: int) -> str:
 
 def _run_refine(ws: Workspace, field, params: np.ndarray, max_points: int, node_bound: int) -> None:
     """Run the refinement sweep, growing the arrays whenever the kernel asks for room."""
+    from .kernel.refine import refine as _refine
+
     while True:
         status = _refine(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, ws.MARK, ws.BLK, ws.CA, ws.CB, ws.CO, ws.CC,
                          ws.FREE, ws.NEWT, ws.cnt, ws.Q, ws.INQ, ws.qs, field.G, field.GP, ws.BT, ws.BN, ws.BH,
@@ -337,6 +345,8 @@ def _lawson_all(ws: Workspace, nb: int) -> int:
 
 def _lawson(ws: Workspace, n_stack: int) -> int:
     """Delaunay flips starting from the triangles in ``ws.STK[:n_stack]``; returns the number of flips."""
+    from .kernel.constrain import lawson
+
     ws.INQ[:] = 0
     status, flips = lawson(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.STK, ws.INQ, n_stack, 64 * (int(ws.cnt[4]) + 16))
     if status != st.OK:
@@ -383,9 +393,11 @@ def _min_incident_edge(P: np.ndarray, tri: np.ndarray, n: int) -> np.ndarray:
 
 def _arrays(ws: Workspace):
     """Live triangles, NEXT and points with dead slots and the four fictitious nodes dropped."""
+    from .kernel.topology import compact_elements
+
     nb = ws.n_fixed
     n = int(ws.cnt[0])
-    tri, nbr = st.compact_elements(ws.T, ws.N, int(ws.cnt[1]))
+    tri, nbr = compact_elements(ws.T, ws.N, int(ws.cnt[1]))
     tri[tri >= nb + 4] -= 4
     points = np.concatenate([ws.P[:nb], ws.P[nb + 4 : n]])
     H = np.concatenate([ws.H[:nb], ws.H[nb + 4 : n]])

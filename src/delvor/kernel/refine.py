@@ -26,16 +26,16 @@ from .insert import CNT_POINTS, boundary_chain, chain_is_star, fan, remeshing_bl
 from .locate import walk
 from .predicates import orient2d
 from .sizing_kernel import target_size
+from .status import (  # noqa: F401 - the refinement statistics' slots (RS array), re-exported
+    RS_INSERTED,
+    RS_REJECT_LOCATION,
+    RS_REJECT_SHAPE,
+    RS_REJECT_SPACING,
+    RS_REJECT_STAR,
+    RS_SIZE,
+    RS_TESTED,
+)
 from .topology import FULL_POINTS, FULL_TRIANGLES, MAX_POINTS, OK, WALK_FAILED, nxt
-
-# refinement statistics (RS array)
-RS_TESTED = 0
-RS_INSERTED = 1
-RS_REJECT_LOCATION = 2
-RS_REJECT_SPACING = 3
-RS_REJECT_SHAPE = 4
-RS_REJECT_STAR = 5
-RS_SIZE = 8
 
 SQRT2 = math.sqrt(2.0)
 SQRT3 = math.sqrt(3.0)

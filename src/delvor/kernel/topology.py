@@ -12,20 +12,20 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import jit
-
-# Status codes shared by the kernel entry points (turned into typed errors by the Python layer).
-OK = 0
-FULL_POINTS = 1  # point arrays need more capacity
-FULL_TRIANGLES = 2  # triangle arrays need more capacity
-MAX_POINTS = 3  # the max_points guard was reached
-WALK_FAILED = 4  # point location did not terminate within its bound
-CHAIN_FAILED = 5  # the boundary chain did not close within its bound
-RECOVER_FAILED = 6  # a boundary segment could not be recovered
-OUTSIDE = 7  # a point lies outside the triangulation
-ROTATE_FAILED = 8  # rotation around a node did not close
-FLIP_FAILED = 9  # flip loop exceeded its bound
-DUPLICATE = 10  # a point coincides with an existing node
-INVALID_STATE = 11  # an inconsistency was detected
+from .status import (  # noqa: F401 - the status codes, re-exported for the kernel modules
+    CHAIN_FAILED,
+    DUPLICATE,
+    FLIP_FAILED,
+    FULL_POINTS,
+    FULL_TRIANGLES,
+    INVALID_STATE,
+    MAX_POINTS,
+    OK,
+    OUTSIDE,
+    RECOVER_FAILED,
+    ROTATE_FAILED,
+    WALK_FAILED,
+)
 
 
 @jit(internal=True)
