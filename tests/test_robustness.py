@@ -531,10 +531,17 @@ class Worker:
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._stderr, text=True, bufsize=1, env=env,
         )
         self.starts += 1
-        # warm up (loading or compiling the kernel) under its own, longer limit
-        warm = self._ask(case_json([[(0, 0), (1, 0), (1, 1), (0, 1)]], 0.25, repeat=False), self.startup_timeout)
-        if warm.get("status") != "ok":
-            raise RuntimeError(f"the worker did not start: {warm}")
+        # warm up (loading or compiling the kernel) under its own, longer limit, so that no timed case pays
+        # for a compilation: a square; a notch whose boundary triangulation misses a segment (the recovery
+        # kernels are compiled only when one is missing); a square with a hole, size from the boundary
+        # (the nesting checks, the implicit spacing)
+        square = [(0, 0), (1, 0), (1, 1), (0, 1)]
+        hole = [(0.4, 0.4), (0.4, 0.6), (0.6, 0.6), (0.6, 0.4)]
+        notch = [(0, 0), (4, 0), (4, 1), (2, 0.05), (0, 1)]
+        for loops, size in (([square], 0.25), ([notch], 0.25), ([square, hole], None)):
+            warm = self._ask(case_json(loops, size, repeat=False), self.startup_timeout)
+            if warm.get("status") != "ok":
+                raise RuntimeError(f"the worker did not start: {warm}")
 
     def _stderr_tail(self, n=2000) -> str:
         self._stderr.flush()
