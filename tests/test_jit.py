@@ -105,8 +105,7 @@ def test_no_function_without_reference_counting_holds_an_array_made_by_an_alloca
 
     import delvor
 
-    scalar_results = {"_orient2d_exact", "_incircle_exact", "_orient2d_bigint", "_incircle_bigint",
-                      "_bigint_determinant"}
+    scalar_results = {"_orient2d_exact", "_incircle_exact"}
     root = Path(delvor.__file__).parent
     sources = [*sorted((root / "kernel").glob("*.py")), *sorted((root / "cad").glob("_*.py"))]
     functions = {}

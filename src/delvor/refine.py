@@ -295,12 +295,12 @@ class _Refinement:
         self.params = np.array([1.0, 0.0, 5, max_points, ws.T.shape[0] + 16, 2**-0.5, 2, 0.5, 0.0])
 
     def _queue(self, sizes: bool) -> int:
+        from .kernel.adapt import refine_candidates
+
         ws = self.ws
         if self.h_old.shape[0] < ws.P.shape[0]:
             self.h_old = np.concatenate([self.h_old, np.full(ws.P.shape[0] - self.h_old.shape[0], np.inf)])
         ws.INQ[:] = 0
-        from .kernel.adapt import refine_candidates
-
         return int(refine_candidates(ws.P, ws.T, ws.H, self.h_old, int(ws.cnt[1]), self.n_old, self.field.G,
                                      self.field.GP, ws.Q, ws.INQ, ws.qs, sizes))
 
@@ -349,7 +349,7 @@ class _Refinement:
             _, moved, _, n_stack = smooth_pass(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), 0.7, self.sin2,
                                                ring, 256, ws.STK, TG, TS, g, s)
             if n_stack >= ws.STK.shape[0]:
-                _lawson_all(ws, 0)  # the moved nodes' stars did not all fit on the stack: flip everywhere
+                _lawson_all(ws)  # the moved nodes' stars did not all fit on the stack: flip everywhere
             else:
                 _lawson(ws, n_stack)
             if moved == 0:

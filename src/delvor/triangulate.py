@@ -182,7 +182,7 @@ def triangulate(
         status, k, node = recover_segments(ws.P, ws.T, ws.N, ws.C, ws.VT, EL, ER, seg, walk_limit)
         if status != st.OK:
             raise _fail(status, f"segment {k} {tuple(seg[k])}" + (f" (node {node} lies on it)" if node >= 0 else ""))
-        _lawson_all(ws, nb)
+        _lawson_all(ws)
     if field.implicit:
         # the background of eq. (6) is the whole boundary triangulation in the fictitious rectangle, kept
         # before the outside goes: it is convex, so the walk that locates a point in it never has to cross
@@ -263,7 +263,7 @@ def triangulate(
                                                            sin2_min, ring, 256, ws.STK, TG, TS, scratch_g,
                                                            scratch_s)
             if it % 2 == 1 or it == smooth_iterations - 1 or moved == 0:
-                stale = _lawson_all(ws, nb) > 0
+                stale = _lawson_all(ws) > 0
             if moved == 0:
                 break
         timings["smooth"] = time.perf_counter() - t0
@@ -337,7 +337,7 @@ def _run_refine(ws: Workspace, field, params: np.ndarray, max_points: int, node_
             return
 
 
-def _lawson_all(ws: Workspace, nb: int) -> int:
+def _lawson_all(ws: Workspace) -> int:
     live = ws.live_triangles()
     ws.STK[: len(live)] = live
     return _lawson(ws, len(live))

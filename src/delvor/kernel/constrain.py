@@ -138,18 +138,17 @@ def recover_segment(P, T, N, C, VT, EL, ER, a, b, limit):
 
 @jit
 def flag_segments(T, N, C, VT, SEG, limit):
-    """When every segment SEG[k] = (a, b) is a side of the triangulation, flag both sides of each as
-    constrained and return -1; otherwise return the first missing segment, nothing flagged.
+    """Flag both sides of every segment SEG[k] = (a, b) as constrained; -1 when every segment is a side of
+    the triangulation, else the first missing one (the segments before it are flagged already, which
+    segment recovery leaves as they are: a valid segment is never crossed by another).
 
     The boundary triangulation often holds every segment already: then ``recover_segments`` is not
     needed, and not compiled either.
     """
     for k in range(SEG.shape[0]):
-        t, _ = find_edge(T, N, VT, SEG[k, 0], SEG[k, 1], limit)
+        t, i = find_edge(T, N, VT, SEG[k, 0], SEG[k, 1], limit)
         if t < 0:
             return k
-    for k in range(SEG.shape[0]):
-        t, i = find_edge(T, N, VT, SEG[k, 0], SEG[k, 1], limit)
         C[t, i] = 1
         u = N[t, i]
         if u >= 0:
