@@ -298,3 +298,39 @@ def test_smoothing_pass_keeps_the_shape_cache_exact():
     TG2, TS2 = np.zeros_like(TG), np.zeros_like(TS)
     cache_shapes(ws.P, ws.T, high, TG2, TS2)
     assert np.array_equal(TG[:high], TG2[:high]) and np.array_equal(TS[:high], TS2[:high])
+
+
+def test_implicit_spacing_behind_a_hole_comes_from_the_element_holding_the_point():
+    """Eq. (6) over a background with a hole (local remeshing uses the mesh being refined): a walk from a
+    node below the hole towards a point above it stops at the hole's bottom side; the size must still be
+    interpolated in the element that holds the point, not extrapolated from the one where the walk stopped.
+    A linear H is reproduced exactly by area coordinates, so the answer is known everywhere."""
+    from delvor.kernel.sizing_kernel import size_at
+
+    outer = [(0, 0), (1, 0), (1, 1), (0, 1)]
+    hole = [(0.3, 0.3), (0.3, 0.7), (0.7, 0.7), (0.7, 0.3)]
+    mesh = delvor.triangulate([outer, hole], 0.05)
+    P = np.ascontiguousarray(mesh.points, dtype=np.float64)
+    BT = np.ascontiguousarray(mesh.triangles, dtype=np.int64)
+    BN = np.ascontiguousarray(mesh.neighbors, dtype=np.int64)
+    C = np.zeros(BT.shape, dtype=np.uint8)
+
+    def f(x, y):
+        return 0.01 + 0.1 * x + 0.05 * y
+
+    BH = f(P[:, 0], P[:, 1])
+    BGT = np.full(len(P), -1, dtype=np.int64)
+    BGT[BT.ravel()] = np.repeat(np.arange(len(BT)), 3)
+    G = np.zeros((0, 0))
+    GP = np.zeros(4)
+    call = python_callable(size_at)
+    for (hx, hy), (x, y) in [((0.5, 0.2), (0.5, 0.8)), ((0.2, 0.5), (0.8, 0.5)), ((0.5, 0.8), (0.52, 0.15))]:
+        hint = int(np.argmin(np.hypot(P[:, 0] - hx, P[:, 1] - hy)))
+        d, t = call(G, GP, P, C, BT, BN, BH, BGT, hint, x, y)
+        assert d == pytest.approx(f(x, y), rel=1e-12)
+        a, b, c = P[BT[t]]
+        assert all(topo_orient(p, q, (x, y)) >= 0 for p, q in ((a, b), (b, c), (c, a)))
+
+
+def topo_orient(p, q, r) -> float:
+    return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])

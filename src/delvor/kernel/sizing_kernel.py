@@ -13,6 +13,7 @@ import numpy as np
 
 from ._jit import jit
 from .locate import walk
+from .predicates import orient2d
 
 
 @jit(inline="always")
@@ -48,6 +49,44 @@ def area_coordinates(P, a, b, c, x, y):
     return 1.0 - lb - lc, lb, lc
 
 
+@jit(allocates=True, internal=True)
+def search_background(P, BT, BN, t0, x, y):
+    """The background element holding (x, y) (on its sides included), by a breadth-first search through
+    NEXT from ``t0``; -1 if there is none.
+
+    For the points a visibility walk cannot reach: the background of local remeshing is the mesh being
+    refined, and a straight walk from a nearby node's element stops at a hole or a notch in between (the
+    whole boundary triangulation, the background of a new mesh, is convex, so there it always arrives).
+    The search starts where the walk stopped, next to the point, and stays as local as the obstacle.
+    """
+    m = BT.shape[0]
+    seen = np.zeros(m, dtype=np.uint8)
+    queue = np.empty(m, dtype=np.int64)
+    queue[0] = t0
+    seen[t0] = 1
+    head = 0
+    tail = 1
+    while head < tail:
+        t = queue[head]
+        head += 1
+        inside = True
+        for i in range(3):
+            a = BT[t, i]
+            b = BT[t, (i + 1) % 3]
+            if orient2d(P[a, 0], P[a, 1], P[b, 0], P[b, 1], x, y) < 0.0:
+                inside = False
+                break
+        if inside:
+            return t
+        for i in range(3):
+            u = BN[t, i]
+            if u >= 0 and seen[u] == 0:
+                seen[u] = 1
+                queue[tail] = u
+                tail += 1
+    return -1
+
+
 @jit(internal=True)
 def size_at(G, GP, P, C, BT, BN, BH, BGT, hint, x, y):
     """Target spacing D at (x, y) and the background element holding it (-1 for a grid size).
@@ -55,7 +94,8 @@ def size_at(G, GP, P, C, BT, BN, BH, BGT, hint, x, y):
     Implicit mode (empty grid): D = d_k L_k (eq. 6) over the *background* elements, as the paper says:
     the boundary triangulation (or, for local remeshing, the mesh being refined) with the node spacings
     d_k of eq. (5) in ``BH``. The background element is found by a walk through its NEXT array ``BN``
-    from ``BGT[hint]``, the background element of a nearby node. Interpolating over the background,
+    from ``BGT[hint]``, the background element of a nearby node (:func:`search_background` where a hole
+    or notch of the background stops the walk). Interpolating over the background,
     not over the current mesh, keeps the spacing from drifting down generation by generation.
     Explicit mode: the background grid. ``C`` is the mesh's constraint flags, passed on to the walk
     (which does not read them when it is not to stop at constraints) so that ``walk`` is compiled for one
@@ -67,6 +107,10 @@ def size_at(G, GP, P, C, BT, BN, BH, BGT, hint, x, y):
     if t0 < 0:
         t0 = 0
     tb, code = walk(P, BT, BN, C, t0, x, y, BT.shape[0] + 16, np.bool_(False))
+    if code != 0:  # stopped at a side of a non-convex background (a hole or notch lies in between)
+        t = search_background(P, BT, BN, tb, x, y)
+        if t >= 0:
+            tb = t
     a, b, c = BT[tb, 0], BT[tb, 1], BT[tb, 2]
     la, lb, lc = area_coordinates(P, a, b, c, x, y)
     d = la * BH[a] + lb * BH[b] + lc * BH[c]  # eq. (6)
