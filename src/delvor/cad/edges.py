@@ -141,12 +141,10 @@ class EdgeGeometry:
         # general curves: exact arc length from the nearest grid point below, starting from the parameter
         # interpolated on the grid
         j = np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, len(self.s) - 1)
+        j1 = np.minimum(j + 1, len(self.s) - 1)
         guess = np.interp(s, self.s, self.u)
-        u = [
-            self.curve.parameter_at_length(si - self.s[k], self.u[k], ui)
-            for si, k, ui in zip(s.tolist(), j.tolist(), guess.tolist())
-        ]
-        return self.curve.points(np.array(u))
+        ds = np.clip(s - self.s[j], 0.0, self.s[j1] - self.s[j])
+        return self.curve.points(self.curve.parameters_at_lengths(self.u[j], self.u[j1], ds, guess))
 
     def approx_points(self, s: np.ndarray) -> np.ndarray:
         """Points at arc lengths ``s`` interpolated along the grid (chords), for distance estimates."""
@@ -194,7 +192,7 @@ def edge_geometry(index: int, edge, v0: int, v1: int, v0_xyz: np.ndarray, v1_xyz
         with np.errstate(divide="ignore", invalid="ignore"):
             kappa = np.linalg.norm(np.cross(d1, d2), axis=1) / speed**3
         kappa = np.where(np.isfinite(kappa), kappa, 0.0)
-        ds = np.array([curve.length(a, b) for a, b in zip(u[:-1], u[1:])])
+        ds = curve.interval_lengths(u)
         s = np.concatenate([[0.0], np.cumsum(ds)])
     # the grid's end points are the vertices (so shared vertices have one position)
     if v0 >= 0:

@@ -386,7 +386,35 @@ class Curve:
     # the loops below are the cost of sampling a curved edge: one OCCT call per point and one ``Coord()``
     # (a tuple) per vector, collected in a list and converted once
 
+    @property
+    def nurbs(self):
+        """The curve as a :class:`delvor.cad._nurbs.Nurbs` (evaluated on arrays) for a non-periodic
+        B-spline or Bezier edge, else None."""
+        if not hasattr(self, "_nurbs"):
+            self._nurbs = None
+            if self.kind in ("bspline", "bezier"):
+                from ._nurbs import from_occ
+
+                try:
+                    self._nurbs = from_occ(self.adaptor.BSpline() if self.kind == "bspline" else self.adaptor.Bezier())
+                except Exception:  # noqa: BLE001  # pragma: no cover - an edge without a 3D curve: stay with OCCT
+                    self._nurbs = None
+        return self._nurbs
+
+    def _circle(self):
+        if not hasattr(self, "_circle_frame"):
+            c = self.adaptor.Circle()  # in the edge's placement
+            ax = c.Position()
+            self._circle_frame = (_xyz(ax.Location()), _xyz(ax.XDirection()), _xyz(ax.YDirection()), c.Radius())
+        return self._circle_frame
+
     def points(self, u: np.ndarray) -> np.ndarray:
+        u = np.asarray(u, dtype=np.float64).reshape(-1)
+        if self.kind == "circle":  # P(u) = O + R (cos u X + sin u Y), as OCCT's ElCLib evaluates it
+            o, xd, yd, r = self._circle()
+            return o + r * (np.cos(u)[:, None] * xd + np.sin(u)[:, None] * yd)
+        if self.nurbs is not None:
+            return self.nurbs.points(u)
         p = gp_Pnt()
         d0 = self.adaptor.D0
         out = []
@@ -397,6 +425,8 @@ class Curve:
 
     def derivatives(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Points, first and second derivatives at parameters ``u``."""
+        if self.nurbs is not None:
+            return self.nurbs.derivatives(u)
         p, v1, v2 = gp_Pnt(), gp_Vec(), gp_Vec()
         d2 = self.adaptor.D2
         out = []
@@ -405,6 +435,30 @@ class Curve:
             out.append(p.Coord() + v1.Coord() + v2.Coord())
         a = np.array(out, dtype=np.float64).reshape(-1, 9)
         return a[:, 0:3].copy(), a[:, 3:6].copy(), a[:, 6:9].copy()
+
+    def interval_lengths(self, u: np.ndarray) -> np.ndarray:
+        """Arc lengths of the intervals ``[u[i], u[i+1]]`` (to ``TOL``)."""
+        u = np.asarray(u, dtype=np.float64)
+        if self.nurbs is None:
+            return np.array([self.length(a, b) for a, b in zip(u[:-1].tolist(), u[1:].tolist())])
+        ds, bad = self.nurbs.lengths(u, self.TOL)
+        for i in np.flatnonzero(bad).tolist():  # e.g. across a kink: OCCT's adaptive integration
+            ds[i] = self.length(float(u[i]), float(u[i + 1]))
+        return ds
+
+    def parameters_at_lengths(self, start: np.ndarray, stop: np.ndarray, ds: np.ndarray,
+                              guess: np.ndarray) -> np.ndarray:
+        """The parameters at arc lengths ``ds`` from ``start``, each known to lie in ``[start, stop]``
+        (``guess``: close first estimates)."""
+        start = np.asarray(start, dtype=np.float64)
+        guess = np.asarray(guess, dtype=np.float64)
+        if self.nurbs is not None:
+            u, bad = self.nurbs.parameters_at(start, stop, ds, guess)
+        else:
+            u, bad = guess.copy(), np.ones(len(guess), dtype=bool)
+        for i in np.flatnonzero(bad).tolist():
+            u[i] = self.parameter_at_length(float(ds[i]), float(start[i]), float(guess[i]))
+        return u
 
     def parameter_at_length(self, s: float, u_start: float, guess: float | None = None) -> float:
         """The parameter at arc length ``s`` from parameter ``u_start`` (``guess``: a close first estimate,
