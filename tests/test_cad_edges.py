@@ -196,13 +196,23 @@ def test_cone_field_is_sampled_at_the_resolution_of_its_smallest_size():
     assert make_size_field(fine, (0.0, 0.0, 10.0, 5.0)).G.shape == (129, 256)
 
 
-def test_cone_field_on_a_grid_is_the_call_on_the_grids_points():
+def test_cone_field_on_a_grid_is_the_envelope_at_the_grids_points():
+    """Propagated over the sampling grid itself (uniform) or queried point by point (any other grid):
+    never below the exact envelope, equal to it at nearly every node."""
     rng = np.random.default_rng(5)
     t = np.sort(rng.uniform(0, 2 * np.pi, 200))
     b = np.c_[30 * np.cos(t), 12 * np.sin(t)]
     f = ConeField(b, rng.uniform(0.2, 3.0, len(b)), 2.5, math.log(1.25), 0.05)
-    xs, ys = np.linspace(-30, 30, 77), np.linspace(-12, 12, 31)
-    X, Y = np.meshgrid(xs, ys)
-    assert np.array_equal(f.on_grid(xs, ys), f(X, Y))
+    uniform = (np.linspace(-30, 30, 177), np.linspace(-12, 12, 71))
+    uneven = (np.sort(rng.uniform(-30, 30, 177)), np.sort(rng.uniform(-12, 12, 71)))
+    for xs, ys in (uniform, uneven):
+        X, Y = np.meshgrid(xs, ys)
+        got = f.on_grid(xs, ys)
+        ref = np.minimum(f.exact(X.ravel(), Y.ravel()).reshape(got.shape), 2.5)
+        assert got.shape == (71, 177)
+        assert np.all(got >= ref - 1e-12)
+        assert np.mean(np.isclose(got, ref, rtol=1e-12)) > 0.995
+        assert np.max(got / ref) < 1.05
+    assert np.array_equal(f.on_grid(*uneven), f(*np.meshgrid(*uneven)))
     flat = ConeField(b, np.full(len(b), 3.0), 2.5, 0.2, 0.05)  # no boundary size below the target
-    assert np.array_equal(flat.on_grid(xs, ys), np.full((31, 77), 2.5))
+    assert np.array_equal(flat.on_grid(*uniform), np.full((71, 177), 2.5))

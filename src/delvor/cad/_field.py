@@ -9,6 +9,12 @@ by the four corners of its grid cell. The answer is the exact envelope wherever 
 by a corner (everywhere but near some Voronoi edges, where two cones are nearly equal anyway: tests see
 99.99 % of random points exact and the rest within 0.5 %), and never below it.
 
+The kernel samples the field on a uniform grid (:meth:`ConeField.on_grid`); there the cones are propagated
+over that grid itself and each node keeps its labelled cone's value, with no background grid and no
+query. On the router spindle mount's 115 planar faces this takes 47 ms instead of 68 (background grid and
+query) and is closer to the envelope: 99.96 % of the sampled nodes exact against 99.6 %, at most 1.6 %
+above it against 19.5 % (where a background cell was coarser than the face's boundary spacing).
+
 References: P.-E. Danielsson, "Euclidean distance mapping", Computer Graphics and Image Processing 14
 (1980) 227-248.
 """
@@ -26,7 +32,8 @@ __all__ = ["ConeField"]
 
 @jit(allocates=True)
 def _propagate(bx, by, bh, alpha, x0, y0, dx, dy, nx, ny, cap):
-    """Label each grid node with the boundary node whose cone is lowest there (raster sweeps until stable)."""
+    """Label each grid node with the boundary node whose cone is lowest there (raster sweeps until stable).
+    Returns the labels and the labelled cones' values (``cap`` where no cone is below it), ``(ny, nx)``."""
     lab = np.full(ny * nx, -1, dtype=np.int64)
     val = np.full(ny * nx, cap)
     for s in range(bx.shape[0]):
@@ -79,7 +86,7 @@ def _propagate(bx, by, bh, alpha, x0, y0, dx, dy, nx, ny, cap):
                         changed = True
         if not changed:
             break
-    return lab.reshape(ny, nx)
+    return lab.reshape(ny, nx), val.reshape(ny, nx)
 
 
 @jit(internal=True)
@@ -127,6 +134,13 @@ def _query_grid(xs, ys, lab, x0, y0, dx, dy, bx, by, bh, alpha, cap, floor_):
     return out
 
 
+def _uniform(v: np.ndarray) -> bool:
+    """Equally spaced, as ``np.linspace`` makes them (to a few units in the last place)."""
+    d = np.diff(v)
+    step = (v[-1] - v[0]) / (len(v) - 1)
+    return bool(np.all(np.abs(d - step) <= 1e-9 * abs(step)))
+
+
 class ConeField:
     """``f(x, y) = clip(min_i (h_i + alpha |(x, y) - b_i|), h_min, h_face)`` on arrays.
 
@@ -165,22 +179,17 @@ class ConeField:
         self.dx = self.dy = step
         smallest = max(self.h_min, min(self.h_face, float(self.bh.min()) if len(self.bh) else self.h_face))
         self.grid_cells = max(1, int(math.ceil(span / (self.GRID_STEP * smallest)))) if smallest > 0 else 256
-        if len(self.bh):
-            self.lab = _propagate(
-                self.bx,
-                self.by,
-                self.bh,
-                self.alpha,
-                self.x0,
-                self.y0,
-                self.dx,
-                self.dy,
-                self.nx,
-                self.ny,
+        self._lab = None
+
+    @property
+    def lab(self):
+        """The labels of the background grid (propagated on first use), None without cones."""
+        if self._lab is None and len(self.bh):
+            self._lab, _ = _propagate(
+                self.bx, self.by, self.bh, self.alpha, self.x0, self.y0, self.dx, self.dy, self.nx, self.ny,
                 self.h_face,
             )
-        else:
-            self.lab = None
+        return self._lab
 
     def __call__(self, x, y):
         x = np.asarray(x, dtype=np.float64)
@@ -209,12 +218,26 @@ class ConeField:
         return out.reshape(shape)
 
     def on_grid(self, xs, ys) -> np.ndarray:
-        """The field at the nodes of the grid ``xs`` x ``ys``: ``(len(ys), len(xs))``, equal to the call on
-        ``np.meshgrid(xs, ys)`` to the bit (what :func:`delvor.sizing.make_size_field` samples)."""
+        """The field at the nodes of the grid ``xs`` x ``ys``: ``(len(ys), len(xs))`` (what
+        :func:`delvor.sizing.make_size_field` samples).
+
+        On a uniform grid the cones are propagated over that grid itself and each node takes the value of
+        its labelled cone, exact at nearly every node and never below the envelope; the background grid
+        and the corner query of :meth:`__call__` are not needed. Other grids are queried point by point.
+        """
         xs = np.ascontiguousarray(xs, dtype=np.float64)
         ys = np.ascontiguousarray(ys, dtype=np.float64)
-        if self.lab is None:
+        if not len(self.bh):
             return np.full((len(ys), len(xs)), max(self.h_face, self.h_min))
+        if len(xs) >= 2 and len(ys) >= 2 and _uniform(xs) and _uniform(ys):
+            dx = (xs[-1] - xs[0]) / (len(xs) - 1)
+            dy = (ys[-1] - ys[0]) / (len(ys) - 1)
+            if dx > 0 and dy > 0:
+                _, val = _propagate(
+                    self.bx, self.by, self.bh, self.alpha, float(xs[0]), float(ys[0]), dx, dy, len(xs), len(ys),
+                    self.h_face,
+                )
+                return np.maximum(val, self.h_min)
         return _query_grid(
             xs, ys, self.lab, self.x0, self.y0, self.dx, self.dy, self.bx, self.by, self.bh, self.alpha,
             self.h_face, self.h_min,
