@@ -150,10 +150,15 @@ class ConeField:
     ``grid_cells`` is the resolution :func:`delvor.sizing.make_size_field` samples the field at for the
     kernel: the longer side of the box in steps of ``GRID_STEP`` times the smallest size the field takes
     (the kernel caps it at 256 points), so that a small face is sampled as finely as its sizes need.
+    The field has slope ``alpha`` (0.22 at grading 1.25), so bilinear interpolation between nodes half the
+    smallest size apart is off by at most about ``0.35 alpha`` of that size, 8 %, at a cone's apex (it
+    stays below the field at the creases between cones); a quarter of the size cost four times the nodes
+    for the same meshes (router spindle mount: 52,400 against 52,476 triangles, gamma mean 0.9383 both,
+    97.4 and 97.3 % of the edges within sqrt(2) of their size; 21 ms more).
     """
 
     #: the kernel's grid step as a fraction of the field's smallest size
-    GRID_STEP = 0.25
+    GRID_STEP = 0.5
 
     def __init__(self, bxy, bh, h_face: float, alpha: float, h_min: float, resolution: int = 512) -> None:
         bxy = np.asarray(bxy, dtype=np.float64)
