@@ -218,6 +218,31 @@ def test_segments_grow_by_at_most_the_grading_along_each_edge():
                 assert np.all(r <= grading * 1.02) and np.all(r >= 1 / (grading * 1.02))
 
 
+def test_a_long_edge_near_a_fine_hole_is_graded_across_the_face():
+    """The boundary sizes of a face are graded across it (h(p) <= h(q) + alpha |p - q| for boundary points
+    p, q): the long edge passing 3 below a small hole takes the hole's fine size, graded, not the size its
+    own vertices 100 apart give it."""
+    cyl = BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(50, 4, -1), gp_Dir(0, 0, 1)), 1.0, 8).Shape()
+    shape = cut(box(0, 0, 0, 100, 40, 5), cyl)
+    alpha = math.log(1.25)
+    sm = delvor.mesh(shape, 4.0, feature=0)  # no feature-size rule: only the grading across the face
+    check_conforming(sm)  # open at the hole: its cylindrical face is not meshed
+    maps = occ.ShapeMaps(shape)
+    top = [i for i, f in enumerate(maps.faces) if abs(face_area(f) - (4000 - math.pi)) < 1e-6]
+    assert len(top) == 2  # the top and bottom faces
+    for f in top:
+        edges = {e: sm.points[sm.edge_nodes(e)] for e in maps.face_edges(f)}
+        hole = np.vstack([p for p in edges.values() if np.allclose(np.hypot(p[:, 0] - 50, p[:, 1] - 4), 1.0)])
+        h_hole = float(np.median(np.linalg.norm(np.diff(hole, axis=0), axis=1)))
+        (near,) = [p for p in edges.values() if np.allclose(p[:, 1], 0.0) and np.ptp(p[:, 0]) > 99]
+        seg = np.linalg.norm(np.diff(near, axis=0), axis=1)
+        mid = 0.5 * (near[1:] + near[:-1])
+        limit = (h_hole + alpha * np.linalg.norm(mid[:, None, :2] - hole[None, :, :2], axis=2)).min(axis=1)
+        assert np.all(seg <= 1.05 * limit)
+        assert seg.min() < 1.2  # near the hole: about 0.26 + 0.22 * 3, not 4
+        assert seg.max() > 3.0  # far from it the edge keeps its own size
+
+
 def test_thin_wall_refines_the_edges_along_it():
     # a channel whose side walls are 0.6 thick: the 40 x 0.6 top faces of the walls are narrow strips
     shape = cut(box(0, 0, 0, 40, 20, 10), box(-1, 0.6, 2, 42, 18.8, 10))

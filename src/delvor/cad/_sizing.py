@@ -200,9 +200,9 @@ def cone_envelope(x, y, h, alpha):
 
 
 @jit(allocates=True, internal=True)
-def quarter_sources(s, h, off):
-    """Points every quarter of the size along each edge ``[a, b)`` of ``off`` (arc lengths ``s`` and sizes
-    ``h`` on its grid): the nodes :func:`delvor.cad.edges.place_nodes` would place for ``h / 4``, found in
+def half_size_sources(s, h, off):
+    """Points every half of the size along each edge ``[a, b)`` of ``off`` (arc lengths ``s`` and sizes
+    ``h`` on its grid): the nodes :func:`delvor.cad.edges.place_nodes` would place for ``h / 2``, found in
     one walk along the grid. Returns their offsets per edge, their arc lengths and their sizes (linear
     along the grid)."""
     n_e = off.shape[0] - 1
@@ -212,7 +212,7 @@ def quarter_sources(s, h, off):
     for k in range(n_e):
         t = 0.0
         for i in range(off[k] + 1, off[k + 1]):
-            t += 0.5 * (4.0 / h[i] + 4.0 / h[i - 1]) * (s[i] - s[i - 1])
+            t += 0.5 * (2.0 / h[i] + 2.0 / h[i - 1]) * (s[i] - s[i - 1])
         total[k] = t
         count[k] = max(int(math.ceil(t * (1.0 - 1e-9))), 1)
         start[k + 1] = start[k] + count[k] + 1
@@ -226,13 +226,13 @@ def quarter_sources(s, h, off):
         qs[c], qh[c] = s[a], h[a]
         i = a + 1
         lo = 0.0  # the integral up to grid point i - 1
-        hi = 0.5 * (4.0 / h[a + 1] + 4.0 / h[a]) * (s[a + 1] - s[a])
+        hi = 0.5 * (2.0 / h[a + 1] + 2.0 / h[a]) * (s[a + 1] - s[a])
         for q in range(1, n):
             target = total[k] * q / n
             while hi < target and i < b - 1:
                 i += 1
                 lo = hi
-                hi = lo + 0.5 * (4.0 / h[i] + 4.0 / h[i - 1]) * (s[i] - s[i - 1])
+                hi = lo + 0.5 * (2.0 / h[i] + 2.0 / h[i - 1]) * (s[i] - s[i - 1])
             f = (target - lo) / (hi - lo) if hi > lo else 0.0
             f = min(max(f, 0.0), 1.0)
             qs[c + q] = s[i - 1] + f * (s[i] - s[i - 1])
@@ -549,7 +549,7 @@ def feature_apply(p, s, off, face_off, rev, loop, edge, verts, slot, reach, feat
 def cross_face_pass(grid, index, sizes, off, gs, g2d, goff, alpha, h_min):
     """One face of :func:`delvor.cad.faces.cross_face_limits` with the same operations: its boundary sizes
     ``sizes[index]`` on its edges' fine grids (``grid``, pieces ``off``); unless they are all within the
-    margin of each other, sources every quarter size (:func:`quarter_sources`), placed on the chords of the
+    margin of each other, sources every half size (:func:`half_size_sources`), placed on the chords of the
     edges' geometric grids (``gs``, 2D points ``g2d``, pieces ``goff``; np.interp's rule), the exact cone
     envelope there (:func:`cone_envelope`) at least ``h_min``. Returns the sources' offsets per edge, their
     arc lengths, the limits there and whether each edge is lowered by more than the margin (all empty when
@@ -565,7 +565,7 @@ def cross_face_pass(grid, index, sizes, off, gs, g2d, goff, alpha, h_min):
     n_e = off.shape[0] - 1
     if n == 0 or lo >= hi * (1.0 - 1e-3):
         return np.zeros(1, dtype=np.int64), np.empty(0), np.empty(0), np.zeros(0, dtype=np.bool_)
-    start, qs, qh = quarter_sources(grid, h, off)
+    start, qs, qh = half_size_sources(grid, h, off)
     qxy = np.empty((qs.shape[0], 2))
     interp_pieces(qs, start, gs, g2d, goff, qxy)
     env = cone_envelope(qxy[:, 0].copy(), qxy[:, 1].copy(), qh, alpha)

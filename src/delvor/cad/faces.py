@@ -317,8 +317,9 @@ def cross_face_limits(fl: FaceLoops, sampling, opts: SizingOptions, cache: dict)
     if not edges:
         return {}
     gs, g2d, goff = cache["chords"]
-    # sources and probes every quarter size (the cones change little in between), on the chords of the
-    # edges' geometric grids; the exact envelope there, in one compiled call
+    # sources and probes every half size (the cones change by at most alpha / 2 of the size in between:
+    # the limits come out as with every quarter, in half the time), on the chords of the edges'
+    # geometric grids; the exact envelope there, in one compiled call
     start, qs, lim_all, lowered = _sizing.cross_face_pass(
         cache["grid"], cache["index"], sampling.sizes, cache["off"], gs, g2d, goff, opts.alpha, opts.min_size
     )
