@@ -139,7 +139,10 @@ def test_kinked_curve_intervals_across_the_knot_are_cut_there():
     assert np.abs(lengths - ref).max() <= 1e-12 * ref.sum()
     k = int(np.flatnonzero(nurbs.crosses_knot(u[:-1], u[1:]))[0])
     assert u[k] < 1.0 < u[k + 1]
-    assert abs(nurbs._gauss(u[k : k + 1], u[k + 1 : k + 2])[0] - ref[k]) > 1e-6 * ref[k]
+    x, w = np.polynomial.legendre.leggauss(5)  # one 5-point rule over the whole interval
+    h = u[k + 1] - u[k]
+    single = 0.5 * h * float(w @ nurbs.speed(u[k] + 0.5 * h * (x + 1.0)))
+    assert abs(single - ref[k]) > 1e-6 * ref[k]
     # a parameter wanted inside an interval across the knot is left to OCCT (reported, not guessed)
     _, todo = nurbs.parameters_at(u[k : k + 1], u[k + 1 : k + 2], 0.5 * ref[k : k + 1], u[k : k + 1])
     assert todo[0]

@@ -31,8 +31,8 @@ __all__ = ["Nurbs", "from_occ"]
 
 #: Gauss-Legendre nodes and weights on [0, 1]
 _GX, _GW = np.polynomial.legendre.leggauss(5)
-_GX = 0.5 * (_GX + 1.0)
-_GW = 0.5 * _GW
+_GX = np.ascontiguousarray(0.5 * (_GX + 1.0))
+_GW = np.ascontiguousarray(0.5 * _GW)
 
 
 @jit(allocates=True)
@@ -151,6 +151,174 @@ def _pieces(a, inv_h, coef, falling, u, r0, nd):
     return out
 
 
+@jit(allocates=True)
+def _taylor_pieces(t, c, p):
+    """The polynomial pieces of the B-spline (knots ``t``, control points ``c``, degree ``p``): the span
+    starts ``a``, ``1 / (span length)``, the coefficients ``coef[s, k] = h^k C^(k)(a_s) / k!`` (right
+    derivatives at the span start, from A2.3), the falling factorials and the interior distinct knots."""
+    n = c.shape[0]
+    dim = c.shape[1]
+    ns = 0
+    for i in range(p, n):
+        if t[i + 1] > t[i]:
+            ns += 1
+    a = np.empty(ns)
+    inv_h = np.empty(ns)
+    h = np.empty(ns)
+    j = 0
+    for i in range(p, n):
+        if t[i + 1] > t[i]:
+            a[j] = t[i]
+            h[j] = t[i + 1] - t[i]
+            inv_h[j] = 1.0 / h[j]
+            j += 1
+    d = _derivatives(t, c, p, a, p)
+    coef = np.empty((ns, p + 1, dim))
+    factorial = 1.0
+    for k in range(p + 1):
+        if k > 0:
+            factorial *= k
+        for q in range(ns):
+            scale = h[q] ** k / factorial
+            for e in range(dim):
+                coef[q, k, e] = d[k, q, e] * scale
+    falling = np.ones((p + 1, p + 1))
+    for k in range(p + 1):
+        for r in range(p + 1):
+            f = 1.0
+            for m in range(r):
+                f *= k - m
+            falling[k, r] = f
+    return a, inv_h, coef, falling, a[1:].copy()
+
+
+@jit(internal=True)
+def _span_of(a, x):
+    """The last span starting at or before ``x`` (the first one for an ``x`` before them all)."""
+    lo = 0
+    hi = a.shape[0]
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if a[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@jit(internal=True)
+def _horner(coef, falling, s, e, x, r):
+    """The r-th derivative (in the span's own variable) of coordinate ``e`` of piece ``s`` at ``x``."""
+    acc = 0.0
+    for k in range(coef.shape[1] - 1, r - 1, -1):
+        acc = acc * x + falling[k, r] * coef[s, k, e]
+    return acc
+
+
+@jit(internal=True)
+def _speed_at(a, inv_h, coef, falling, u):
+    """``|C'(u)|`` of the pieces (homogeneous with four coordinates: rational)."""
+    s = _span_of(a, u)
+    x = (u - a[s]) * inv_h[s]
+    sq = 0.0
+    if coef.shape[2] == 4:
+        w = _horner(coef, falling, s, 3, x, 0)
+        w1 = _horner(coef, falling, s, 3, x, 1) * inv_h[s]
+        for e in range(3):
+            v = _horner(coef, falling, s, e, x, 0)
+            d = (_horner(coef, falling, s, e, x, 1) * inv_h[s] - w1 * v / w) / w
+            sq += d * d
+    else:
+        for e in range(coef.shape[2]):
+            d = _horner(coef, falling, s, e, x, 1) * inv_h[s]
+            sq += d * d
+    return math.sqrt(sq)
+
+
+@jit(internal=True)
+def _gauss_length(a, inv_h, coef, falling, gx, gw, lo, hi):
+    """Gauss-Legendre estimate (nodes ``gx``, weights ``gw`` on [0, 1]) of the arc length over [lo, hi]."""
+    h = hi - lo
+    acc = 0.0
+    for i in range(gx.shape[0]):
+        acc += gw[i] * _speed_at(a, inv_h, coef, falling, lo + h * gx[i])
+    return h * acc
+
+
+@jit
+def _interval_lengths(a, inv_h, coef, falling, gx, gw, inner, u, rtol, out, bad):
+    """Arc length of each ``[u[i], u[i + 1]]``, cut at the interior knots inside it, each piece measured on
+    its two halves and flagged in ``bad`` where that differs from the whole piece's estimate by more than
+    ``rtol``."""
+    k = 0
+    for i in range(u.shape[0] - 1):
+        lo = u[i]
+        hi = u[i + 1]
+        while k > 0 and inner[k - 1] > lo:
+            k -= 1
+        while k < inner.shape[0] and inner[k] <= lo:
+            k += 1
+        total = 0.0
+        ok = True
+        x0 = lo
+        while True:
+            x1 = inner[k] if k < inner.shape[0] and inner[k] < hi else hi
+            mid = 0.5 * (x0 + x1)
+            whole = _gauss_length(a, inv_h, coef, falling, gx, gw, x0, x1)
+            halves = _gauss_length(a, inv_h, coef, falling, gx, gw, x0, mid) + _gauss_length(
+                a, inv_h, coef, falling, gx, gw, mid, x1
+            )
+            if not abs(halves - whole) <= rtol * abs(halves):
+                ok = False
+            total += halves
+            if x1 >= hi:
+                break
+            x0 = x1
+            k += 1
+        out[i] = total
+        bad[i] = not ok
+
+
+@jit
+def _parameters_at(a, inv_h, coef, falling, gx, gw, inner, start, stop, target, guess, rtol, iterations, out,
+                   todo):
+    """For each q the parameter in ``[start[q], stop[q]]`` at arc length ``target[q]`` from ``start[q]``:
+    Newton on the quadrature, bisection where a step leaves the bracket; ``todo[q]`` where it did not
+    converge to ``rtol`` or the bracket holds a knot (one quadrature across a knot is not accurate)."""
+    for q in range(start.shape[0]):
+        lo = start[q]
+        hi = stop[q]
+        s0 = lo
+        u = min(max(guess[q], lo), hi)
+        out[q] = u
+        todo[q] = True
+        j = _span_of(inner, lo) if inner.shape[0] > 0 else 0
+        across = False
+        for m in range(j, inner.shape[0]):
+            if inner[m] >= hi:
+                break
+            if inner[m] > lo:
+                across = True
+                break
+        if across:
+            continue
+        t = target[q]
+        tol = rtol * max(abs(t), 1e-300) + 1e-300
+        for _ in range(iterations):
+            f = _gauss_length(a, inv_h, coef, falling, gx, gw, s0, u) - t
+            if abs(f) <= tol:
+                todo[q] = False
+                break
+            if f < 0.0:
+                lo = u
+            else:
+                hi = u
+            v = _speed_at(a, inv_h, coef, falling, u)
+            step = u - f / v if v > 0.0 else lo
+            u = step if lo < step < hi else 0.5 * (lo + hi)
+        out[q] = u
+
+
 class Nurbs:
     """A non-periodic B-spline or NURBS curve in 3D: ``knots`` (flat, with multiplicities), ``poles``
     (n, 3), ``weights`` (n,) or None, ``degree``. Rational curves are evaluated in homogeneous form.
@@ -175,26 +343,17 @@ class Nurbs:
         else:
             c = poles
         n = len(c)
-        if p < 1 or len(t) != n + p + 1 or np.any(np.diff(t) < 0):
+        if p < 1 or len(t) != n + p + 1 or bool((t[1:] < t[:-1]).any()):
             raise ValueError("knot sequence and poles do not match")
         if not t[n] > t[p]:
             raise ValueError("no knot span")
         self._c = np.ascontiguousarray(c)
-        distinct = np.unique(t[p : n + 1])
-        self._inner = distinct[1:-1]  # where the derivatives may jump
         self._pieces = None
         if p <= self.PIECES_MAX_DEGREE:
-            a = distinct[:-1]
-            h = np.diff(distinct)
-            d = _derivatives(t, self._c, p, a, p)  # (p + 1, spans, dim), right derivatives at the starts
-            falling = np.ones((p + 1, p + 1))
-            for k in range(p + 1):
-                for r in range(p + 1):
-                    falling[k, r] = math.perm(k, r)
-            factorial = np.array([math.factorial(k) for k in range(p + 1)], dtype=np.float64)
-            scale = h[None, :] ** np.arange(p + 1)[:, None] / factorial[:, None]
-            coef = np.ascontiguousarray((d * scale[:, :, None]).transpose(1, 0, 2))
-            self._pieces = (np.ascontiguousarray(a), np.ascontiguousarray(1.0 / h), coef, falling)
+            *pieces, self._inner = _taylor_pieces(t, self._c, p)
+            self._pieces = tuple(pieces)
+        else:
+            self._inner = np.unique(t[p : n + 1])[1:-1]  # where the derivatives may jump
 
     def _eval(self, u: np.ndarray, orders: int, first: int = 0) -> np.ndarray:
         """The (homogeneous) curve and its first ``orders - 1`` derivatives at ``u`` (those of order below
@@ -232,30 +391,16 @@ class Nurbs:
             d = a1
         return np.sqrt(np.einsum("ij,ij->i", d, d))
 
-    def _gauss(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """5-point Gauss-Legendre estimate of the arc length over each [a, b]."""
-        h = b - a
-        x = a[:, None] + h[:, None] * _GX[None, :]
-        return h * (self.speed(x.ravel()).reshape(x.shape) @ _GW)
-
     def lengths(self, u: np.ndarray, rtol: float = 1e-10) -> tuple[np.ndarray, np.ndarray]:
-        """Arc lengths of the intervals ``[u[i], u[i+1]]`` and a mask of those not measured to ``rtol``
-        (on some piece the two halves' sum differs from the whole's estimate by more than ``rtol``)."""
-        u = np.asarray(u, dtype=np.float64)
-        n = len(u) - 1
-        inner = self._inner[(self._inner > u[0]) & (self._inner < u[-1])]
-        # the intervals cut at the knots inside them (the speed need not be smooth across a knot)
-        cuts = np.union1d(u, inner) if len(inner) else u
-        a, b = cuts[:-1], cuts[1:]
-        owner = np.clip(np.searchsorted(u, a, side="right") - 1, 0, n - 1)
-        mid = 0.5 * (a + b)
-        k = len(a)
-        g = self._gauss(np.concatenate([a, a, mid]), np.concatenate([b, mid, b]))
-        whole, halves = g[:k], g[k : 2 * k] + g[2 * k :]
-        bad_piece = ~(np.abs(halves - whole) <= rtol * np.abs(halves))
-        if k == n:
-            return halves, bad_piece
-        return np.bincount(owner, halves, minlength=n), np.bincount(owner, bad_piece, minlength=n) > 0
+        """Arc lengths of the intervals ``[u[i], u[i+1]]`` and a mask of those not measured to ``rtol`` (on
+        some piece between knots the two halves' sum differs from the whole's estimate by more than
+        ``rtol``; every interval above ``PIECES_MAX_DEGREE``, which the caller measures another way)."""
+        u = np.ascontiguousarray(u, dtype=np.float64)
+        out = np.zeros(max(len(u) - 1, 0))
+        bad = np.ones(len(out), dtype=np.bool_)
+        if self._pieces is not None and len(out):
+            _interval_lengths(*self._pieces, _GX, _GW, self._inner, u, float(rtol), out, bad)
+        return out, bad
 
     def crosses_knot(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Which intervals ``(a, b)`` hold an interior knot."""
@@ -264,38 +409,19 @@ class Nurbs:
     def parameters_at(self, start: np.ndarray, stop: np.ndarray, length: np.ndarray, guess: np.ndarray,
                       rtol: float = 1e-12, iterations: int = 30) -> tuple[np.ndarray, np.ndarray]:
         """Parameters ``u`` in ``[start, stop]`` with arc length ``length`` from ``start`` (Newton on the
-        quadrature, bisection where a step leaves the bracket), and a mask of those that did not converge.
-        ``length`` must lie between 0 and the arc length of ``[start, stop]``."""
-        lo = np.asarray(start, dtype=np.float64).copy()
-        hi = np.asarray(stop, dtype=np.float64).copy()
-        s0 = lo.copy()
-        target = np.asarray(length, dtype=np.float64)
-        u = np.clip(np.asarray(guess, dtype=np.float64), lo, hi)
-        tol = rtol * np.maximum(np.abs(target), 1e-300) + 1e-300
-        todo = np.ones(len(u), dtype=bool)
-        kinked = self.crosses_knot(lo, hi)  # one Gauss rule across a knot is not accurate: left to the caller
-        for _ in range(iterations):
-            k = np.flatnonzero(todo)
-            if len(k) == 0:
-                break
-            h = u[k] - s0[k]
-            x = s0[k][:, None] + h[:, None] * _GX[None, :]
-            sp = self.speed(np.concatenate([x.ravel(), u[k]]))  # the quadrature's and Newton's in one
-            f = h * (sp[: x.size].reshape(x.shape) @ _GW) - target[k]
-            v = sp[x.size :]
-            done = np.abs(f) <= tol[k]
-            todo[k[done]] = False
-            k, f, v = k[~done], f[~done], v[~done]
-            if len(k) == 0:
-                break
-            below = f < 0.0
-            lo[k[below]] = u[k[below]]
-            hi[k[~below]] = u[k[~below]]
-            with np.errstate(divide="ignore", invalid="ignore"):
-                step = u[k] - f / v
-            inside = np.isfinite(step) & (step > lo[k]) & (step < hi[k])
-            u[k] = np.where(inside, step, 0.5 * (lo[k] + hi[k]))
-        return u, todo | kinked
+        quadrature, bisection where a step leaves the bracket), and a mask of those left to the caller:
+        not converged, across a knot, or every one above ``PIECES_MAX_DEGREE``. ``length`` must lie
+        between 0 and the arc length of ``[start, stop]``."""
+        start = np.ascontiguousarray(start, dtype=np.float64)
+        guess = np.ascontiguousarray(guess, dtype=np.float64)
+        if self._pieces is None:
+            return guess.copy(), np.ones(len(guess), dtype=np.bool_)
+        out = np.empty(len(start))
+        todo = np.empty(len(start), dtype=np.bool_)
+        _parameters_at(*self._pieces, _GX, _GW, self._inner, start, np.ascontiguousarray(stop, dtype=np.float64),
+                       np.ascontiguousarray(length, dtype=np.float64), guess, float(rtol), int(iterations), out,
+                       todo)
+        return out, todo
 
 
 def from_occ(bspline) -> Nurbs | None:
