@@ -63,15 +63,7 @@ def _derivatives(t, c, p, u, nd):
         elif x < t[first + 1]:
             k = first
         else:  # t[k] <= x < t[k + 1]
-            lo = first
-            hi = last
-            while hi - lo > 1:
-                mid = (lo + hi) // 2
-                if t[mid] <= x:
-                    lo = mid
-                else:
-                    hi = mid
-            k = lo
+            k = _bisect(t, first, last, x)
         ndu[0, 0] = 1.0
         for j in range(1, p + 1):
             left[j] = x - t[k + 1 - j]
@@ -131,14 +123,7 @@ def _pieces(a, inv_h, coef, falling, u, r0, nd):
     out = np.zeros((nd + 1, m, dim))
     for q in range(m):
         x = u[q]
-        lo = 0
-        hi = ns
-        while hi - lo > 1:  # the last span starting at or before x
-            mid = (lo + hi) // 2
-            if a[mid] <= x:
-                lo = mid
-            else:
-                hi = mid
+        lo = _bisect(a, 0, ns, x)  # the last span starting at or before x
         xx = (x - a[lo]) * inv_h[lo]
         scale = inv_h[lo] ** r0
         for r in range(r0, min(nd, p) + 1):
@@ -193,10 +178,8 @@ def _taylor_pieces(t, c, p):
 
 
 @jit(internal=True)
-def _span_of(a, x):
-    """The last span starting at or before ``x`` (the first one for an ``x`` before them all)."""
-    lo = 0
-    hi = a.shape[0]
+def _bisect(a, lo, hi, x):
+    """The last index in ``[lo, hi)`` of the sorted ``a`` with ``a[index] <= x`` (``lo`` if none is)."""
     while hi - lo > 1:
         mid = (lo + hi) // 2
         if a[mid] <= x:
@@ -204,6 +187,12 @@ def _span_of(a, x):
         else:
             hi = mid
     return lo
+
+
+@jit(internal=True)
+def _span_of(a, x):
+    """The last span starting at or before ``x`` (the first one for an ``x`` before them all)."""
+    return _bisect(a, 0, a.shape[0], x)
 
 
 @jit(internal=True)
