@@ -171,6 +171,19 @@ def _raw_loops(loops) -> list:
     return items
 
 
+def _plain_loops(loops) -> bool:
+    """Loops that :func:`_loop_array` would return unchanged: a list or tuple of C-contiguous (n, 2)
+    float64 arrays with n >= 3 whose last node is not the first again (values are checked later anyway)."""
+    if type(loops) not in (list, tuple) or not loops:
+        return False
+    for a in loops:
+        if type(a) is not np.ndarray or a.dtype != np.float64 or a.ndim != 2 or a.shape[1] != 2:
+            return False
+        if a.shape[0] < 3 or not a.flags.c_contiguous or (a[-1, 0] == a[0, 0] and a[-1, 1] == a[0, 1]):
+            return False
+    return True
+
+
 def _loop_array(k: int, raw) -> np.ndarray:
     """Loop ``k`` as a C-contiguous (n, 2) float64 array, closing node dropped. Values are checked
     afterwards, on all loops at once (:func:`_check_values`)."""
@@ -341,13 +354,20 @@ def prepare_domain(loops) -> Domain:
 
     if isinstance(loops, Domain):
         return loops
-    arrays = [_loop_array(k, r) for k, r in enumerate(_raw_loops(loops))]
+    if _plain_loops(loops):  # a list of (n, 2) float64 arrays, open (what the CAD faces pass): as given
+        arrays = list(loops)
+    else:
+        arrays = [_loop_array(k, r) for k, r in enumerate(_raw_loops(loops))]
     nloops = len(arrays)
     sizes = [a.shape[0] for a in arrays]
-    counts = np.array(sizes, dtype=np.int64)
     offsets = np.array([0, *itertools.accumulate(sizes)], dtype=np.int64)
     points = np.ascontiguousarray(np.concatenate(arrays, axis=0), dtype=np.float64)
     n = points.shape[0]
+    domain = _checked_at_once(points, offsets, nloops)
+    if domain is not None:
+        return domain
+    # a check failed: run them one by one, for the message naming the fault
+    counts = np.array(sizes, dtype=np.int64)
     lo = points.min(axis=0)
     hi = points.max(axis=0)
     _check_values(points, offsets, lo, hi)
@@ -421,16 +441,48 @@ def prepare_domain(loops) -> Domain:
                 f"hole loop {k} lies inside hole loop {c}: its {where.node(int(q[k]))} is inside loop {c}"
             )
 
-    areas = np.abs(_k.loop_areas(points, offsets))
+    return _domain(points, segments, segment_loop, offsets, np.abs(_k.loop_areas(points, offsets)),
+                   [lo[0], lo[1], hi[0], hi[1]])
+
+
+def _checked_at_once(points, offsets, nloops: int) -> Domain | None:
+    """The domain of loops that pass every check, with the fewest steps (the common case); None if a
+    check fails."""
+    from .kernel import intersect as _k
+
+    n = points.shape[0]
+    segments = np.empty((n, 2), dtype=np.int64)
+    segment_loop = np.empty(n, dtype=np.int64)
+    box = np.empty(4)
+    if not _k.check_coordinates(points, offsets, MAX_COORDINATE, MIN_EXTENT, segments, segment_loop, box):
+        return None
+    if _k.find_duplicate(points)[0] >= 0 or _k.first_collinear_loop(points, offsets) >= 0:
+        return None
+    if _k.find_intersection(points, segments)[0] >= 0:
+        return None
+    orient = _k.loop_orientations(points, offsets)
+    if orient[0] != 1 or (nloops > 1 and bool((orient[1:] != -1).any())):
+        flip = np.repeat(orient != np.where(np.arange(nloops) == 0, 1, -1), np.diff(offsets))
+        segments[flip] = segments[flip][:, ::-1]
+    if nloops > 1:
+        q = offsets[:-1]
+        in_outer, in_others = _k.locate_points(points, segments, segment_loop, np.ascontiguousarray(points[q, 0]),
+                                               np.ascontiguousarray(points[q, 1]), segment_loop[q])
+        if in_others.any() or not in_outer[1:].all():
+            return None
+    return _domain(points, segments, segment_loop, offsets, np.abs(_k.loop_areas(points, offsets)), box.tolist())
+
+
+def _domain(points, segments, segment_loop, offsets, areas, box) -> Domain:
+    """The :class:`Domain` of checked loops (``areas``: the loops' absolute areas)."""
     area = float(areas[0] - areas[1:].sum())
     if not (area > 0.0) or not np.isfinite(area):
         raise InvalidGeometry(f"the domain area (outer loop 0 minus holes) is not positive: {area!r}")
-    bbox = (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
     return Domain(
         points=points,
         segments=segments,
         segment_loop=segment_loop,
         loop_offsets=offsets,
         area=area,
-        bbox=bbox,
+        bbox=tuple(float(v) for v in box),
     )

@@ -52,9 +52,21 @@ class SizeField:
         """Nodes an ideal mesh of equilateral triangles would need: 2 A / (sqrt(3) h^2) integrated."""
         if self.implicit:
             return 0.0
+        if self.G.shape == (1, 1):  # a uniform size (the same value as the mean below, without numpy)
+            h2 = float(self.G[0, 0]) ** 2 if abs(float(self.G[0, 0])) < 1e154 else math.inf
+            return 2.0 * area * (1.0 / h2 if h2 > 0.0 else math.inf) / math.sqrt(3.0)
         with np.errstate(divide="ignore", over="ignore"):  # a size whose square underflows: infinitely many
             inv = np.mean(1.0 / self.G**2)
         return 2.0 * area * inv / math.sqrt(3.0)
+
+
+def _linspace(start: float, stop: float, num: int) -> np.ndarray:
+    """``np.linspace(start, stop, num)`` for floats and ``num >= 2``, to the bit (the same operations),
+    without its generality (a tenth of its time: a face mesh samples its size field on two of them)."""
+    y = np.arange(num, dtype=np.float64) * ((stop - start) / (num - 1))
+    y += start
+    y[-1] = stop
+    return y
 
 
 def _grid_cells(size) -> int:
@@ -93,8 +105,8 @@ def make_size_field(size, bbox) -> SizeField:
         cells = _grid_cells(size)
         nx = max(2, min(cells, int(math.ceil(cells * (xmax - xmin) / span)) + 1))
         ny = max(2, min(cells, int(math.ceil(cells * (ymax - ymin) / span)) + 1))
-        xs = np.linspace(xmin, xmax, nx)
-        ys = np.linspace(ymin, ymax, ny)
+        xs = _linspace(xmin, xmax, nx)
+        ys = _linspace(ymin, ymax, ny)
         on_grid = getattr(size, "on_grid", None)
         try:
             if callable(on_grid):  # the grid's values directly, without the points' arrays

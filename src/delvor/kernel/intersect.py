@@ -575,3 +575,39 @@ def loop_areas(pts, loop_offsets):
             acc += (pts[t, 0] - x0) * (pts[t + 1, 1] - y0) - (pts[t + 1, 0] - x0) * (pts[t, 1] - y0)
         out[k] = 0.5 * acc
     return out
+
+
+
+
+@jit
+def check_coordinates(pts, loop_offsets, max_coordinate, min_extent, seg, seg_loop, bbox):
+    """The first checks of :func:`delvor.domain.prepare_domain` in one pass, for the common case: True
+    when every coordinate is finite and at most ``max_coordinate`` in magnitude and the bounding box spans
+    at least ``min_extent``. Fills ``bbox`` (xmin, ymin, xmax, ymax), and the segments ``seg`` (input
+    direction: segment t of loop k joins its nodes t and t + 1, cyclically) with their loops ``seg_loop``.
+    """
+    xmin = np.inf
+    ymin = np.inf
+    xmax = -np.inf
+    ymax = -np.inf
+    for i in range(pts.shape[0]):
+        x = pts[i, 0]
+        y = pts[i, 1]
+        if not (abs(x) <= max_coordinate and abs(y) <= max_coordinate):  # also NaN and inf
+            return False
+        xmin = min(xmin, x)
+        xmax = max(xmax, x)
+        ymin = min(ymin, y)
+        ymax = max(ymax, y)
+    bbox[0] = xmin
+    bbox[1] = ymin
+    bbox[2] = xmax
+    bbox[3] = ymax
+    for k in range(loop_offsets.shape[0] - 1):
+        a = loop_offsets[k]
+        b = loop_offsets[k + 1]
+        for t in range(a, b):
+            seg[t, 0] = t
+            seg[t, 1] = t + 1 if t + 1 < b else a
+            seg_loop[t] = k
+    return max(xmax - xmin, ymax - ymin) >= min_extent

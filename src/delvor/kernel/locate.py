@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 from ._jit import jit
@@ -126,6 +128,26 @@ def radix_argsort32(keys):
     return order
 
 
+_GENERATORS = threading.local()
+
+
+def _permutation(seed: int, n: int) -> np.ndarray:
+    """``np.random.default_rng(seed).permutation(n)``, from a generator of this thread reset to the seed's
+    initial state (seeding one costs more than the permutation of a small face's boundary)."""
+    cache = getattr(_GENERATORS, "by_seed", None)
+    if cache is None:
+        cache = _GENERATORS.by_seed = {}
+    entry = cache.get(seed)
+    if entry is None:
+        if len(cache) >= 16:
+            cache.clear()
+        bits = np.random.PCG64(seed)  # what default_rng(seed) builds
+        entry = cache[seed] = (bits, bits.state, np.random.Generator(bits))
+    bits, state, generator = entry
+    bits.state = state
+    return generator.permutation(n)
+
+
 def insertion_order(points: np.ndarray, seed: int = 0) -> np.ndarray:
     """Biased randomized insertion order (BRIO): rounds of doubling size, each sorted along a Hilbert curve.
 
@@ -133,8 +155,7 @@ def insertion_order(points: np.ndarray, seed: int = 0) -> np.ndarray:
     """
     n = len(points)
     keys = hilbert_keys(np.ascontiguousarray(points, dtype=np.float64), n)
-    rng = np.random.default_rng(seed)
-    perm = rng.permutation(n)
+    perm = _permutation(seed, n)
     order = []
     lo = 0
     size = 64
