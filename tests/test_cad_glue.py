@@ -120,3 +120,31 @@ def test_plate_features_change_sizes_smoothly():
     sampling = EdgeSampling(geoms, targets, opts)
     apply_feature_limits(loops, geoms, sampling, vertex_of, opts, targets)
     assert math.isfinite(sampling.raw.min()) and sampling.raw.min() < opts.size
+
+
+def test_a_face_whose_boundary_sizes_are_within_one_grading_step_gets_its_size_throughout():
+    """Boundary segments a little shorter than the face's size (an edge of length L gets ceil(L / h)
+    segments) would each lower the size next to them by less than one grading step; such a face is meshed
+    at its size, uniformly (the kernel's constant-size path, no field). Shorter ones keep the graded field."""
+    from delvor.cad.parallel import FaceTask, mesh_face_task
+
+    alpha = math.log(1.25)
+
+    def square(n):  # a 10 x 10 square, n segments a side
+        t = np.linspace(0.0, 10.0, n + 1)[:-1]
+        z, f = np.zeros_like(t), np.full_like(t, 10.0)
+        return np.concatenate([np.c_[t, z], np.c_[f, t], np.c_[10.0 - t, f], np.c_[z, 10.0 - t]])
+
+    for n, kind in ((9, "uniform"), (11, "uniform"), (13, "callable")):  # 10 / n: 1.11, 0.91 and 0.77
+        loop = square(n)
+        h_b = np.full(len(loop), min(10.0 / n, 1.0))
+        out = mesh_face_task(FaceTask(0, (loop,), h_b, 1.0, alpha, 0.05, {}, "test"))
+        assert out["info"]["size_kind"] == kind
+        if kind == "uniform":
+            assert np.all(out["node_size"] == 1.0)
+        else:  # graded up from the boundary
+            assert out["node_size"].min() == pytest.approx(10.0 / n) and out["node_size"].max() == 1.0
+        tri = out["triangles"]
+        edges = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+        length = np.linalg.norm(out["points"][edges[:, 0]] - out["points"][edges[:, 1]], axis=1)
+        assert 0.8 < np.median(length) < 1.1

@@ -59,8 +59,8 @@ class FaceTask:
 
     ``loops``: the boundary nodes of each loop in the face's plane frame (outer loop first), ``(n, 2)``
     float64 each; ``boundary_size``: the size at each of those nodes (all loops concatenated); the size field
-    is ``clip(min_i (boundary_size_i + alpha |p - b_i|), h_min, h_face)``. ``where``: the face's position,
-    for messages.
+    is ``clip(min_i (boundary_size_i + alpha |p - b_i|), h_min, h_face)``, or ``h_face`` throughout when every
+    boundary size is within one grading step of it. ``where``: the face's position, for messages.
     """
 
     index: int
@@ -94,7 +94,14 @@ def mesh_face_task(task: FaceTask) -> dict:
     t0 = time.perf_counter()
     loops = [np.asarray(lp, dtype=np.float64) for lp in task.loops]
     xy = np.concatenate(loops)
-    size = ConeField(xy, task.boundary_size, task.h_face, task.alpha, task.h_min)
+    h_face = max(task.h_face, task.h_min)
+    if float(np.min(task.boundary_size)) * math.exp(task.alpha) >= h_face:
+        # every boundary size is within one grading step of the face's: the cones would lower the size
+        # near the boundary by less than the grading allows between neighbours anyway, so the face gets
+        # its size uniformly (the kernel's constant-size path, and no field to sample)
+        size = h_face
+    else:
+        size = ConeField(xy, task.boundary_size, task.h_face, task.alpha, task.h_min)
     label = f"face {task.index} at {task.where}"
     try:
         m = triangulate(loops, size, **task.kernel_options)
