@@ -45,9 +45,15 @@ def _propagate(bx, by, bh, alpha, x0, y0, dx, dy, nx, ny, cap):
                 if v < val[j * nx + i]:
                     val[j * nx + i] = v
                     lab[j * nx + i] = s
-    # neighbour offsets of the two sweeps: (di, dj)
-    fi = np.array([-1, -1, 0, 1])
-    fj = np.array([0, -1, -1, -1])
+    _sweeps(lab, val, bx, by, bh, alpha, x0, y0, dx, dy, nx, ny)
+    return lab.reshape(ny, nx), val.reshape(ny, nx)
+
+
+@jit(internal=True)
+def _sweeps(lab, val, bx, by, bh, alpha, x0, y0, dx, dy, nx, ny):
+    """The raster sweeps of :func:`_propagate`: forward and backward passes, each node offered the cones of
+    the neighbours swept before it (then each row once more in reverse), until a sweep changes nothing.
+    (Without reference counting: the arrays' counts would otherwise be updated at every offer.)"""
     for _sweep in range(16):
         changed = False
         for direction in range(2):
@@ -55,38 +61,48 @@ def _propagate(bx, by, bh, alpha, x0, y0, dx, dy, nx, ny, cap):
             for jj in range(ny):
                 j = jj if direction == 0 else ny - 1 - jj
                 y = y0 + j * dy
+                jp = j - sgn  # the row swept before this one
+                row = j * nx
+                prev = jp * nx
+                has_prev = 0 <= jp < ny
                 for ii in range(nx):
                     i = ii if direction == 0 else nx - 1 - ii
                     x = x0 + i * dx
-                    k = j * nx + i
-                    for m in range(4):
-                        ni = i + sgn * fi[m]
-                        nj = j + sgn * fj[m]
-                        if ni < 0 or ni >= nx or nj < 0 or nj >= ny:
-                            continue
-                        s = lab[nj * nx + ni]
-                        if s < 0 or s == lab[k]:
-                            continue
-                        v = bh[s] + alpha * math.sqrt((x - bx[s]) ** 2 + (y - by[s]) ** 2)
-                        if v < val[k]:
-                            val[k] = v
-                            lab[k] = s
+                    k = row + i
+                    back = 0 <= i - sgn < nx  # the node swept before this one in the row
+                    # the neighbours swept before: (i - sgn, j), (i - sgn, jp), (i, jp), (i + sgn, jp)
+                    if back:
+                        if _offer(lab, val, k, lab[k - sgn], x, y, bx, by, bh, alpha):
                             changed = True
+                    if has_prev:
+                        if back:
+                            if _offer(lab, val, k, lab[prev + i - sgn], x, y, bx, by, bh, alpha):
+                                changed = True
+                        if _offer(lab, val, k, lab[prev + i], x, y, bx, by, bh, alpha):
+                            changed = True
+                        if 0 <= i + sgn < nx:
+                            if _offer(lab, val, k, lab[prev + i + sgn], x, y, bx, by, bh, alpha):
+                                changed = True
                 for ii in range(nx - 1):  # the reverse run along the row
                     i = nx - 2 - ii if direction == 0 else ii + 1
-                    x = x0 + i * dx
-                    k = j * nx + i
-                    s = lab[k + sgn]
-                    if s < 0 or s == lab[k]:
-                        continue
-                    v = bh[s] + alpha * math.sqrt((x - bx[s]) ** 2 + (y - by[s]) ** 2)
-                    if v < val[k]:
-                        val[k] = v
-                        lab[k] = s
+                    k = row + i
+                    if _offer(lab, val, k, lab[k + sgn], x0 + i * dx, y, bx, by, bh, alpha):
                         changed = True
         if not changed:
             break
-    return lab.reshape(ny, nx), val.reshape(ny, nx)
+
+
+@jit(inline="always")
+def _offer(lab, val, k, s, x, y, bx, by, bh, alpha):
+    """Node ``k`` (at x, y) takes cone ``s`` (a neighbour's) if that is lower there; whether it did."""
+    if s < 0 or s == lab[k]:
+        return False
+    v = bh[s] + alpha * math.sqrt((x - bx[s]) ** 2 + (y - by[s]) ** 2)
+    if v < val[k]:
+        val[k] = v
+        lab[k] = s
+        return True
+    return False
 
 
 @jit(internal=True)
