@@ -99,14 +99,13 @@ def test_internal_helpers_refuse_a_call_from_python():
 
 def test_no_function_without_reference_counting_holds_an_array_made_by_an_allocating_one():
     """A function compiled without reference counting that received an array from an allocating callee
-    would never free it. Only the exact predicates' fallbacks and the background search (which return
-    scalars) may be called from one."""
+    would never free it. Only the exact predicates' fallbacks (which return floats) may be called from one."""
     import ast
     from pathlib import Path
 
     import delvor
 
-    scalar_results = {"_orient2d_exact", "_incircle_exact", "search_background"}
+    scalar_results = {"_orient2d_exact", "_incircle_exact"}
     root = Path(delvor.__file__).parent
     sources = [*sorted((root / "kernel").glob("*.py")), *sorted((root / "cad").glob("_*.py"))]
     functions = {}
