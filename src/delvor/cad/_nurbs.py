@@ -1,19 +1,21 @@
-"""B-spline and NURBS curves evaluated on arrays of parameters (numpy, no OCCT call per point).
+"""B-spline and NURBS curves evaluated on arrays of parameters (compiled loops, no OCCT call per point).
 
 OCCT evaluates a curve one parameter per call; sampling, measuring and placing nodes on the B-spline
 edges of a CAD part that way costs about a millisecond per edge in call overhead alone. Here the curve is
 read once (knot sequence, poles, weights) and evaluated for all parameters at once:
 
-- points and derivatives from the basis functions and their derivatives (one compiled loop over the
-  parameters), rational curves through their homogeneous form (``C = A / w``, ``C' = (A' - w' C) / w``,
-  ``C'' = (A'' - 2 w' C' - w'' C) / w``);
+- points and derivatives from polynomial pieces: on each knot span the curve is a polynomial whose
+  Taylor coefficients at the span's start come from the basis functions' derivatives there (A2.3); above
+  degree 9, where the power basis loses accuracy, A2.3 at every parameter. Rational curves through their
+  homogeneous form (``C = A / w``, ``C' = (A' - w' C) / w``, ``C'' = (A'' - 2 w' C' - w'' C) / w``);
 - arc lengths by Gauss-Legendre quadrature of the speed, split at the knots (where the speed need not be
   smooth) and checked piece by piece against the same rule on the two halves (an interval where they
   disagree is reported, so that the caller measures it another way);
 - the parameter at an arc length by safeguarded Newton iteration on that quadrature (an interval across a
   knot is reported instead).
 
-Only non-periodic curves are taken (``from_occ`` returns None for the others, which stay with OCCT).
+Lengths and parameters above degree 9, and periodic curves altogether (``from_occ`` returns None), are
+left to OCCT by the caller (:class:`delvor.cad.occ.Curve`).
 
 References: L. Piegl and W. Tiller, *The NURBS Book*, 2nd ed., Springer 1997, algorithm A2.3 (basis functions
 and their derivatives) and section 4.3 (derivatives of a NURBS curve).
