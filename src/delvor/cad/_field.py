@@ -11,9 +11,10 @@ by a corner (everywhere but near some Voronoi edges, where two cones are nearly 
 
 The kernel samples the field on a uniform grid (:meth:`ConeField.on_grid`); there the cones are propagated
 over that grid itself and each node keeps its labelled cone's value, with no background grid and no
-query. On the router spindle mount's 115 planar faces this takes 47 ms instead of 68 (background grid and
-query) and is closer to the envelope: 99.96 % of the sampled nodes exact against 99.6 %, at most 1.6 %
-above it against 19.5 % (where a background cell was coarser than the face's boundary spacing).
+query. On the router spindle mount's 115 planar faces, sampled every quarter of the smallest size, this
+took 47 ms instead of 68 (background grid and query) and was closer to the envelope: 99.96 % of the
+sampled nodes exact against 99.6 %, at most 1.6 % above it against 19.5 % (where a background cell was
+coarser than the face's boundary spacing).
 
 References: P.-E. Danielsson, "Euclidean distance mapping", Computer Graphics and Image Processing 14
 (1980) 227-248.
