@@ -72,18 +72,15 @@ def _sweeps(lab, val, bx, by, bh, alpha, x0, y0, dx, dy, nx, ny):
                     k = row + i
                     back = 0 <= i - sgn < nx  # the node swept before this one in the row
                     # the neighbours swept before: (i - sgn, j), (i - sgn, jp), (i, jp), (i + sgn, jp)
-                    if back:
-                        if _offer(lab, val, k, lab[k - sgn], x, y, bx, by, bh, alpha):
-                            changed = True
+                    if back and _offer(lab, val, k, lab[k - sgn], x, y, bx, by, bh, alpha):
+                        changed = True
                     if has_prev:
-                        if back:
-                            if _offer(lab, val, k, lab[prev + i - sgn], x, y, bx, by, bh, alpha):
-                                changed = True
+                        if back and _offer(lab, val, k, lab[prev + i - sgn], x, y, bx, by, bh, alpha):
+                            changed = True
                         if _offer(lab, val, k, lab[prev + i], x, y, bx, by, bh, alpha):
                             changed = True
-                        if 0 <= i + sgn < nx:
-                            if _offer(lab, val, k, lab[prev + i + sgn], x, y, bx, by, bh, alpha):
-                                changed = True
+                        if 0 <= i + sgn < nx and _offer(lab, val, k, lab[prev + i + sgn], x, y, bx, by, bh, alpha):
+                            changed = True
                 for ii in range(nx - 1):  # the reverse run along the row
                     i = nx - 2 - ii if direction == 0 else ii + 1
                     k = row + i
