@@ -363,22 +363,15 @@ def prepare_domain(loops) -> Domain:
     offsets = np.array([0, *itertools.accumulate(sizes)], dtype=np.int64)
     points = np.ascontiguousarray(np.concatenate(arrays, axis=0), dtype=np.float64)
     n = points.shape[0]
-    domain = _checked_at_once(points, offsets, nloops)
-    if domain is not None:
-        return domain
-    # a check failed: run them one by one, for the message naming the fault
     counts = np.array(sizes, dtype=np.int64)
-    lo = points.min(axis=0)
-    hi = points.max(axis=0)
-    _check_values(points, offsets, lo, hi)
-
-    # Segments in input direction: segment t of loop k joins its nodes t and t + 1 (cyclically).
-    segment_loop = np.repeat(np.arange(nloops, dtype=np.int64), counts)
+    # Coordinates, bounding box and segments in one compiled pass: segment t of loop k joins its nodes t
+    # and t + 1 (cyclically), in input direction. Only a failure computes what its message needs.
     segments = np.empty((n, 2), dtype=np.int64)
-    segments[:, 0] = np.arange(n, dtype=np.int64)
-    segments[:, 1] = segments[:, 0] + 1
-    segments[offsets[1:] - 1, 1] = offsets[:-1]
-
+    segment_loop = np.empty(n, dtype=np.int64)
+    box = np.empty(4)
+    spans = _k.check_coordinates(points, offsets, MAX_COORDINATE, MIN_EXTENT, segments, segment_loop, box)
+    if not spans:  # a bad coordinate (raised here) or too small an extent (raised below, after duplicates)
+        _check_values(points, offsets, points.min(axis=0), points.max(axis=0))
     where = _Where(points, segments, offsets)
 
     i, j = _k.find_duplicate(points)
@@ -386,7 +379,8 @@ def prepare_domain(loops) -> Domain:
         exc = DuplicateNodes(f"{where.node(i)} and {where.node(j)} coincide")
         exc.nodes = (int(i), int(j))
         raise exc
-    _check_extent(lo, hi)
+    if not spans:
+        _check_extent(box[:2], box[2:])
 
     k = _k.first_collinear_loop(points, offsets)
     if k >= 0:
@@ -401,9 +395,9 @@ def prepare_domain(loops) -> Domain:
 
     # Orientation: outer loop counter-clockwise, holes clockwise; reverse segments, never nodes.
     orient = _k.loop_orientations(points, offsets)
-    wanted = np.full(nloops, -1, dtype=np.int64)
-    wanted[0] = 1
-    if (orient != wanted).any():
+    if orient[0] != 1 or (nloops > 1 and bool((orient[1:] != -1).any())):
+        wanted = np.full(nloops, -1, dtype=np.int64)
+        wanted[0] = 1
         flip = np.repeat(orient != wanted, counts)
         segments[flip] = segments[flip][:, ::-1]
 
@@ -413,68 +407,10 @@ def prepare_domain(loops) -> Domain:
         qx = np.ascontiguousarray(points[q, 0])
         qy = np.ascontiguousarray(points[q, 1])
         in_outer, in_others = _k.locate_points(points, segments, segment_loop, qx, qy, segment_loop[q])
-
-        def container(k):  # the lowest hole other than k containing loop k's first node
-            par = _k.loop_parities(points, segments, segment_loop, nloops, qx[k], qy[k])
-            par[0] = 0
-            par[k] = 0
-            return int(np.argmax(par))
-
-        if in_others[0]:
-            c = container(0)
-            raise InvalidGeometry(
-                f"the outer loop 0 lies inside hole loop {c}: its {where.node(0)} is inside loop {c} "
-                "(the first loop must be the outer boundary)"
-            )
-        outside = np.flatnonzero(in_outer[1:] == 0)
-        if outside.size:
-            k = int(outside[0]) + 1
-            raise InvalidGeometry(
-                f"hole loop {k} lies outside the outer loop 0: its {where.node(int(q[k]))} is not inside "
-                "loop 0"
-            )
-        nested = np.flatnonzero(in_others[1:])
-        if nested.size:
-            k = int(nested[0]) + 1
-            c = container(k)
-            raise InvalidGeometry(
-                f"hole loop {k} lies inside hole loop {c}: its {where.node(int(q[k]))} is inside loop {c}"
-            )
-
-    return _domain(points, segments, segment_loop, offsets, np.abs(_k.loop_areas(points, offsets)),
-                   [lo[0], lo[1], hi[0], hi[1]])
-
-
-def _checked_at_once(points, offsets, nloops: int) -> Domain | None:
-    """The domain of loops that pass every check, with the fewest steps (the common case); None if a
-    check fails."""
-    from .kernel import intersect as _k
-
-    n = points.shape[0]
-    segments = np.empty((n, 2), dtype=np.int64)
-    segment_loop = np.empty(n, dtype=np.int64)
-    box = np.empty(4)
-    if not _k.check_coordinates(points, offsets, MAX_COORDINATE, MIN_EXTENT, segments, segment_loop, box):
-        return None
-    if _k.find_duplicate(points)[0] >= 0 or _k.first_collinear_loop(points, offsets) >= 0:
-        return None
-    if _k.find_intersection(points, segments)[0] >= 0:
-        return None
-    orient = _k.loop_orientations(points, offsets)
-    if orient[0] != 1 or (nloops > 1 and bool((orient[1:] != -1).any())):
-        flip = np.repeat(orient != np.where(np.arange(nloops) == 0, 1, -1), np.diff(offsets))
-        segments[flip] = segments[flip][:, ::-1]
-    if nloops > 1:
-        q = offsets[:-1]
-        in_outer, in_others = _k.locate_points(points, segments, segment_loop, np.ascontiguousarray(points[q, 0]),
-                                               np.ascontiguousarray(points[q, 1]), segment_loop[q])
         if in_others.any() or not in_outer[1:].all():
-            return None
-    return _domain(points, segments, segment_loop, offsets, np.abs(_k.loop_areas(points, offsets)), box.tolist())
+            _nesting_error(points, segments, segment_loop, nloops, qx, qy, in_outer, in_others, where)
 
-
-def _domain(points, segments, segment_loop, offsets, areas, box) -> Domain:
-    """The :class:`Domain` of checked loops (``areas``: the loops' absolute areas)."""
+    areas = np.abs(_k.loop_areas(points, offsets))
     area = float(areas[0] - areas[1:].sum())
     if not (area > 0.0) or not np.isfinite(area):
         raise InvalidGeometry(f"the domain area (outer loop 0 minus holes) is not positive: {area!r}")
@@ -486,3 +422,33 @@ def _domain(points, segments, segment_loop, offsets, areas, box) -> Domain:
         area=area,
         bbox=tuple(float(v) for v in box),
     )
+
+
+def _nesting_error(points, segments, segment_loop, nloops, qx, qy, in_outer, in_others, where) -> None:
+    """Raise the error of loops that do not nest as one outer loop around disjoint holes (``in_outer``,
+    ``in_others``: :func:`delvor.kernel.intersect.locate_points` of each loop's first node ``qx, qy``)."""
+    from .kernel import intersect as _k
+
+    q = where.offsets[:-1]
+
+    def container(k):  # the lowest hole other than k containing loop k's first node
+        par = _k.loop_parities(points, segments, segment_loop, nloops, qx[k], qy[k])
+        par[0] = 0
+        par[k] = 0
+        return int(np.argmax(par))
+
+    if in_others[0]:
+        c = container(0)
+        raise InvalidGeometry(
+            f"the outer loop 0 lies inside hole loop {c}: its {where.node(0)} is inside loop {c} "
+            "(the first loop must be the outer boundary)"
+        )
+    outside = np.flatnonzero(in_outer[1:] == 0)
+    if outside.size:
+        k = int(outside[0]) + 1
+        raise InvalidGeometry(
+            f"hole loop {k} lies outside the outer loop 0: its {where.node(int(q[k]))} is not inside loop 0"
+        )
+    k = int(np.flatnonzero(in_others[1:])[0]) + 1
+    c = container(k)
+    raise InvalidGeometry(f"hole loop {k} lies inside hole loop {c}: its {where.node(int(q[k]))} is inside loop {c}")
