@@ -28,7 +28,7 @@ import numpy as np
 
 from ..kernel._jit import jit
 
-__all__ = ["ConeField"]
+__all__ = ["ConeField", "face_size"]
 
 
 @jit(allocates=True)
@@ -274,3 +274,16 @@ class ConeField:
                     out[k : k + 4096], (self.bh[None] + self.alpha * d).min(axis=1)
                 )
         return np.maximum(out, self.h_min)
+
+
+def face_size(bxy, bh, h_face: float, alpha: float, h_min: float):
+    """The target size of a planar face, graded from the sizes ``bh`` at its boundary nodes ``bxy`` with
+    slope ``alpha = ln(grading)``: ``clip(min_i (bh_i + alpha |p - b_i|), h_min, h_face)`` as a
+    :class:`ConeField`; or, when every boundary size is within one grading step of the face's, the face's
+    size itself (a number): the cones would then lower the size near the boundary by less than the grading
+    allows between neighbours anyway, and a constant size is the kernel's fast path, with no field to
+    sample."""
+    h = max(float(h_face), float(h_min))
+    if float(np.min(bh)) * math.exp(alpha) >= h:
+        return h
+    return ConeField(bxy, bh, h_face, alpha, h_min)

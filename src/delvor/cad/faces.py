@@ -30,7 +30,6 @@ __all__ = [
     "prepare_cross_face",
     "loop_nodes",
     "signed_area",
-    "cone_size",
     "where",
 ]
 
@@ -360,17 +359,3 @@ def prepare_cross_face(face_loops: list[FaceLoops], sampling, caches: list[dict]
             goff[k : k1 + 1] - ga,
         )
         k = k1
-
-
-# ---------------------------------------------------------------------------------------------------------
-# the 2D size field of a face and the call into the kernel
-# ---------------------------------------------------------------------------------------------------------
-
-
-def cone_size(bxy: np.ndarray, bh: np.ndarray, h_face: float, alpha: float, h_min: float):
-    """``f(x, y) = max(h_min, min(h_face, min_i (bh_i + alpha |(x, y) - bxy_i|)))``: the face's target,
-    graded from the sizes at its boundary nodes with slope ``alpha = ln(grading)``
-    (see :class:`delvor.cad._field.ConeField`)."""
-    from ._field import ConeField
-
-    return ConeField(bxy, bh, h_face, alpha, h_min)

@@ -20,6 +20,7 @@ Indices: OCCT numbers the shapes of a map from 1; delvor's ids are those numbers
 
 from __future__ import annotations
 
+import functools
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -383,35 +384,33 @@ class Curve:
         b = self.u1 if u1 is None else u1
         return float(GCPnts_AbscissaPoint.Length_s(self.adaptor, a, b, self.TOL))
 
-    # the loops below are the cost of sampling a curved edge: one OCCT call per point and one ``Coord()``
-    # (a tuple) per vector, collected in a list and converted once
-
-    @property
+    @functools.cached_property
     def nurbs(self):
         """The curve as a :class:`delvor.cad._nurbs.Nurbs` (evaluated on arrays) for a non-periodic
         B-spline or Bezier edge, else None."""
-        if not hasattr(self, "_nurbs"):
-            self._nurbs = None
-            if self.kind in ("bspline", "bezier"):
-                from ._nurbs import from_occ
+        if self.kind not in ("bspline", "bezier"):
+            return None
+        from ._nurbs import from_occ
 
-                try:
-                    self._nurbs = from_occ(self.adaptor.BSpline() if self.kind == "bspline" else self.adaptor.Bezier())
-                except Exception:  # noqa: BLE001  # pragma: no cover - an edge without a 3D curve: stay with OCCT
-                    self._nurbs = None
-        return self._nurbs
+        try:
+            return from_occ(self.adaptor.BSpline() if self.kind == "bspline" else self.adaptor.Bezier())
+        except Exception:  # noqa: BLE001  # pragma: no cover - an edge without a 3D curve: stay with OCCT
+            return None
 
+    @functools.cached_property
     def _circle(self):
-        if not hasattr(self, "_circle_frame"):
-            c = self.adaptor.Circle()  # in the edge's placement
-            ax = c.Position()
-            self._circle_frame = (_xyz(ax.Location()), _xyz(ax.XDirection()), _xyz(ax.YDirection()), c.Radius())
-        return self._circle_frame
+        """Centre, x and y axes and radius of a circle edge, in the edge's placement."""
+        c = self.adaptor.Circle()
+        ax = c.Position()
+        return _xyz(ax.Location()), _xyz(ax.XDirection()), _xyz(ax.YDirection()), c.Radius()
+
+    # for the other curves the loops below are the cost of sampling: one OCCT call per point and one
+    # ``Coord()`` (a tuple) per vector, collected in a list and converted once
 
     def points(self, u: np.ndarray) -> np.ndarray:
         u = np.asarray(u, dtype=np.float64).reshape(-1)
         if self.kind == "circle":  # P(u) = O + R (cos u X + sin u Y), as OCCT's ElCLib evaluates it
-            o, xd, yd, r = self._circle()
+            o, xd, yd, r = self._circle
             return o + r * (np.cos(u)[:, None] * xd + np.sin(u)[:, None] * yd)
         if self.nurbs is not None:
             return self.nurbs.points(u)

@@ -59,8 +59,7 @@ class FaceTask:
 
     ``loops``: the boundary nodes of each loop in the face's plane frame (outer loop first), ``(n, 2)``
     float64 each; ``boundary_size``: the size at each of those nodes (all loops concatenated); the size field
-    is ``clip(min_i (boundary_size_i + alpha |p - b_i|), h_min, h_face)``, or ``h_face`` throughout when every
-    boundary size is within one grading step of it. ``where``: the face's position, for messages.
+    is :func:`delvor.cad._field.face_size` of them. ``where``: the face's position, for messages.
     """
 
     index: int
@@ -89,19 +88,12 @@ def mesh_face_task(task: FaceTask) -> dict:
         TooManyPoints,
     )
     from ..triangulate import triangulate
-    from ._field import ConeField
+    from ._field import face_size
 
     t0 = time.perf_counter()
     loops = [np.asarray(lp, dtype=np.float64) for lp in task.loops]
     xy = np.concatenate(loops)
-    h_face = max(task.h_face, task.h_min)
-    if float(np.min(task.boundary_size)) * math.exp(task.alpha) >= h_face:
-        # every boundary size is within one grading step of the face's: the cones would lower the size
-        # near the boundary by less than the grading allows between neighbours anyway, so the face gets
-        # its size uniformly (the kernel's constant-size path, and no field to sample)
-        size = h_face
-    else:
-        size = ConeField(xy, task.boundary_size, task.h_face, task.alpha, task.h_min)
+    size = face_size(xy, task.boundary_size, task.h_face, task.alpha, task.h_min)
     label = f"face {task.index} at {task.where}"
     try:
         m = triangulate(loops, size, **task.kernel_options)
