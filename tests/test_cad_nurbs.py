@@ -137,11 +137,12 @@ def test_kinked_curve_intervals_across_the_knot_are_cut_there():
     adaptor = BRepAdaptor_Curve(curve.edge)
     ref = np.array([GCPnts_AbscissaPoint.Length_s(adaptor, a, b, 1e-13) for a, b in pairwise(u)])
     assert np.abs(lengths - ref).max() <= 1e-12 * ref.sum()
-    k = int(np.flatnonzero(nurbs.crosses_knot(u[:-1], u[1:]))[0])
+    k = int(np.searchsorted(u, 1.0)) - 1
     assert u[k] < 1.0 < u[k + 1]
     x, w = np.polynomial.legendre.leggauss(5)  # one 5-point rule over the whole interval
     h = u[k + 1] - u[k]
-    single = 0.5 * h * float(w @ nurbs.speed(u[k] + 0.5 * h * (x + 1.0)))
+    _, d1, _ = curve.derivatives(u[k] + 0.5 * h * (x + 1.0))
+    single = 0.5 * h * float(w @ np.linalg.norm(d1, axis=1))
     assert abs(single - ref[k]) > 1e-6 * ref[k]
     # a parameter wanted inside an interval across the knot is left to OCCT (reported, not guessed)
     _, todo = nurbs.parameters_at(u[k : k + 1], u[k + 1 : k + 2], 0.5 * ref[k : k + 1], u[k : k + 1])

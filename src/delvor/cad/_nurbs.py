@@ -114,10 +114,10 @@ def _derivatives(t, c, p, u, nd):
 
 
 @jit(allocates=True)
-def _pieces(a, inv_h, coef, falling, u, r0, nd):
+def _pieces(a, inv_h, coef, falling, u, nd):
     """Derivatives 0..nd at ``u`` of the polynomial pieces: on span ``s`` (from ``a[s]``, length
     ``1 / inv_h[s]``) the curve is ``sum_k coef[s, k] x^k`` with ``x = (u - a[s]) inv_h[s]``; ``falling[k, r]``
-    is ``k (k - 1) ... (k - r + 1)``. Orders below ``r0`` are left at zero."""
+    is ``k (k - 1) ... (k - r + 1)``."""
     ns = coef.shape[0]
     p = coef.shape[1] - 1
     dim = coef.shape[2]
@@ -127,13 +127,10 @@ def _pieces(a, inv_h, coef, falling, u, r0, nd):
         x = u[q]
         lo = _bisect(a, 0, ns, x)  # the last span starting at or before x
         xx = (x - a[lo]) * inv_h[lo]
-        scale = inv_h[lo] ** r0
-        for r in range(r0, min(nd, p) + 1):
+        scale = 1.0
+        for r in range(min(nd, p) + 1):
             for e in range(dim):
-                acc = 0.0
-                for k in range(p, r - 1, -1):
-                    acc = acc * xx + falling[k, r] * coef[lo, k, e]
-                out[r, q, e] = acc * scale
+                out[r, q, e] = _horner(coef, falling, lo, e, xx, r) * scale
             scale *= inv_h[lo]
     return out
 
@@ -346,12 +343,11 @@ class Nurbs:
         else:
             self._inner = np.unique(t[p : n + 1])[1:-1]  # where the derivatives may jump
 
-    def _eval(self, u: np.ndarray, orders: int, first: int = 0) -> np.ndarray:
-        """The (homogeneous) curve and its first ``orders - 1`` derivatives at ``u`` (those of order below
-        ``first`` may be left at zero)."""
+    def _eval(self, u: np.ndarray, orders: int) -> np.ndarray:
+        """The (homogeneous) curve and its first ``orders - 1`` derivatives at ``u``."""
         u = np.ascontiguousarray(u, dtype=np.float64)
         if self._pieces is not None:
-            return _pieces(*self._pieces, u, first, orders - 1)
+            return _pieces(*self._pieces, u, orders - 1)
         return _derivatives(self.knots, self._c, self.degree, u, orders - 1)
 
     def points(self, u) -> np.ndarray:
@@ -371,17 +367,6 @@ class Nurbs:
         c2 = (a2[:, :3] - 2.0 * w1 * c1 - w2 * c0) / w0
         return c0, c1, c2
 
-    def speed(self, u) -> np.ndarray:
-        """``|C'(u)|``."""
-        u = np.asarray(u, dtype=np.float64).reshape(-1)
-        a0, a1 = self._eval(u, 2, first=1 if not self.rational else 0)
-        if self.rational:
-            w0 = a0[:, 3:]
-            d = (a1[:, :3] - a1[:, 3:] * (a0[:, :3] / w0)) / w0
-        else:
-            d = a1
-        return np.sqrt(np.einsum("ij,ij->i", d, d))
-
     def lengths(self, u: np.ndarray, rtol: float = 1e-10) -> tuple[np.ndarray, np.ndarray]:
         """Arc lengths of the intervals ``[u[i], u[i+1]]`` and a mask of those not measured to ``rtol`` (on
         some piece between knots the two halves' sum differs from the whole's estimate by more than
@@ -392,10 +377,6 @@ class Nurbs:
         if self._pieces is not None and len(out):
             _interval_lengths(*self._pieces, _GX, _GW, self._inner, u, float(rtol), out, bad)
         return out, bad
-
-    def crosses_knot(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Which intervals ``(a, b)`` hold an interior knot."""
-        return np.searchsorted(self._inner, b, side="left") > np.searchsorted(self._inner, a, side="right")
 
     def parameters_at(self, start: np.ndarray, stop: np.ndarray, length: np.ndarray, guess: np.ndarray,
                       rtol: float = 1e-12, iterations: int = 30) -> tuple[np.ndarray, np.ndarray]:
