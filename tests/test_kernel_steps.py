@@ -300,6 +300,48 @@ def test_smoothing_pass_keeps_the_shape_cache_exact():
     assert np.array_equal(TG[:high], TG2[:high]) and np.array_equal(TS[:high], TS2[:high])
 
 
+def _near_flat_triangles(rng, n):
+    """Triangles at many scales whose third corner is on, or a few ulps off, the line of the other two, in
+    both orders; and fat ones, for which the certain answer must come."""
+    out = []
+    for _ in range(n):
+        scale = 10.0 ** rng.integers(-150, 150)
+        ax, ay, bx, by = (rng.uniform(-1, 1, 4) * scale).tolist()
+        s = rng.uniform(-2, 3)
+        cx, cy = ax + s * (bx - ax), ay + s * (by - ay)
+        for _ in range(int(rng.integers(0, 4))):
+            cx = math.nextafter(cx, math.inf if rng.random() < 0.5 else -math.inf)
+            cy = math.nextafter(cy, math.inf if rng.random() < 0.5 else -math.inf)
+        out += [(ax, ay, bx, by, cx, cy), (bx, by, ax, ay, cx, cy)]
+        if scale > 1e-140:  # fat, counter-clockwise, its determinant far from underflow
+            out.append((ax, ay, bx, by, (ax + bx) / 2 - (by - ay), (ay + by) / 2 + (bx - ax)))
+    return out
+
+
+def test_smoothing_skips_the_exact_orientation_only_when_the_float_one_is_certain():
+    """``shape_measures`` says "certainly positive" only for triangles whose exact orientation (a
+    ``Fraction`` oracle) is positive; the smoothing pass relies on it to skip ``orient2d``."""
+    from fractions import Fraction
+
+    from delvor.kernel import smooth
+
+    shape_measures = python_callable(smooth.shape_measures)
+    rng = np.random.default_rng(7)
+    certain_fat = fat = 0
+    for p in _near_flat_triangles(rng, 3000):
+        ax, ay, bx, by, cx, cy = map(Fraction, p)
+        exact = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+        gamma, sin2, certain = shape_measures(*p)
+        if certain:
+            assert exact > 0, p
+        if exact <= 0:
+            assert gamma == 0.0 or not certain
+        if gamma > 0.5:
+            fat += 1
+            certain_fat += bool(certain)
+    assert fat > 1000 and certain_fat == fat
+
+
 def test_implicit_spacing_behind_a_hole_comes_from_the_element_holding_the_point():
     """Eq. (6) over a background with a hole (local remeshing uses the mesh being refined): a walk from a
     node below the hole towards a point above it stops at the hole's bottom side; the size must still be

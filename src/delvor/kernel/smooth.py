@@ -45,20 +45,29 @@ def star(T, N, VT, v, RING, limit):
     return -1
 
 
+# Shewchuk's bound on the rounding error of the orientation determinant, (3 + 16 eps) eps times
+# |t1| + |t2| for its two products, with room for the rounding of |b - a| |c - a|, which bounds that sum
+# (Cauchy-Schwarz)
+_ORIENT_ERROR = 1e-15
+
+
 @jit(internal=True)
 def shape_measures(ax, ay, bx, by, cx, cy):
-    """(gamma, sin^2 of the smallest angle) of a triangle; both 0 for a flat or inverted one."""
+    """(gamma, sin^2 of the smallest angle, certainly positive) of a triangle; gamma and sin^2 are 0 for a
+    flat or inverted one. The third value is True when the floating-point determinant exceeds its rounding
+    error bound, so the exact orientation (``orient2d``) is positive; False says nothing."""
     l0 = (bx - ax) ** 2 + (by - ay) ** 2
     l1 = (cx - bx) ** 2 + (cy - by) ** 2
     l2 = (ax - cx) ** 2 + (ay - cy) ** 2
     d = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
     if d <= 0.0:
-        return 0.0, 0.0
+        return 0.0, 0.0, False
     s0 = math.sqrt(l0)
     s1 = math.sqrt(l1)
     s2 = math.sqrt(l2)
     gamma = 4.0 * d * d / ((s0 + s1 + s2) * s0 * s1 * s2)
-    return gamma, min_angle_sin2(ax, ay, bx, by, cx, cy)
+    certain = d > _ORIENT_ERROR * (s0 * s2) and d > 1e-290  # and no underflow in the products
+    return gamma, min_angle_sin2(ax, ay, bx, by, cx, cy), certain
 
 
 @jit
@@ -74,7 +83,7 @@ def _cache_shape(P, T, t, TG, TS):
     a = T[t, 0]
     b = T[t, 1]
     c = T[t, 2]
-    g, sa = shape_measures(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1])
+    g, sa, _ = shape_measures(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1])
     TG[t] = g
     TS[t] = sa
 
@@ -138,21 +147,24 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, 
         xn = (1.0 - relax) * x0 + relax * xb  # eq. (10)
         yn = (1.0 - relax) * y0 + relax * yb
         # accept only if no triangle inverts and the worst shape around v does not drop: the first
-        # triangle that inverts or falls below either limit rejects the move
+        # triangle that inverts or falls below either limit rejects the move (the exact orientation is
+        # asked only when the floating-point one is not certain: rarely, as a triangle that keeps gamma
+        # above the worst around v is far from flat)
         angle_limit = min(worst_angle, sin2_floor)
         ok = True
         for q in range(n):
             t = RING[q] >> 2
             k = RING[q] & 3
-            a = T[t, nxt(k)]
-            b = T[t, prv(k)]
-            if orient2d(xn, yn, P[a, 0], P[a, 1], P[b, 0], P[b, 1]) <= 0.0:
-                ok = False
-                break
-            g, sa = _moved_shape(P, T, t, k, xn, yn)
+            g, sa, certain = _moved_shape(P, T, t, k, xn, yn)
             if g < worst or sa < angle_limit:
                 ok = False
                 break
+            if not certain:
+                a = T[t, nxt(k)]
+                b = T[t, prv(k)]
+                if orient2d(xn, yn, P[a, 0], P[a, 1], P[b, 0], P[b, 1]) <= 0.0:
+                    ok = False
+                    break
             NG[q] = g
             NS[q] = sa
         if not ok:
