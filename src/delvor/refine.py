@@ -19,6 +19,7 @@ from .kernel.status import RS_INSERTED, RS_TESTED
 from .mesh2d import Mesh2D
 from .sizing import make_size_field
 from .surface import SurfaceMesh
+from .triangulate import MAX_POINTS
 
 if TYPE_CHECKING:
     from .kernel.state import Workspace
@@ -29,7 +30,7 @@ __all__ = ["refine"]
 
 
 def refine(mesh, size, *, min_angle: float = 30.0, split_boundary: bool = True, smooth: bool = True,
-           gradation: float = 0.5, max_points: int = 20_000_000):
+           gradation: float = 0.5, max_points: int = MAX_POINTS):
     """Refine ``mesh`` (a :class:`Mesh2D` or a :class:`SurfaceMesh`) locally for a new ``size``.
 
     Parameters

@@ -50,6 +50,9 @@ _STATUS = {
 
 _PLACEMENTS = {"eq4": 0, "frontal": 1, "auto": 2}
 
+#: the default bound on a mesh's node count (``max_points``)
+MAX_POINTS = 20_000_000
+
 
 def _fail(status: int, where: str) -> KernelFailure:
     return KernelFailure(f"{where}: {_STATUS.get(status, f'status {status}')}")
@@ -78,7 +81,7 @@ def triangulate(
     smooth: bool = True,
     smooth_iterations: int = 4,
     relaxation: float = 0.7,
-    max_points: int = 20_000_000,
+    max_points: int = MAX_POINTS,
     refine: bool = True,
     debug: bool = False,
     seed: int = 0,

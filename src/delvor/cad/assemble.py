@@ -22,7 +22,6 @@ planar face's area would need at its target size, ``2 A / (sqrt(3) h^2)``, are s
 
 from __future__ import annotations
 
-import inspect
 import math
 import os
 import time
@@ -31,6 +30,7 @@ import numpy as np
 
 from ..errors import CADError, InvalidFace, InvalidInput, InvalidSize, NonManifold, NoPlanarFaces, TooManyPoints
 from ..surface import LazyShapes, SkippedFace, SurfaceMesh
+from ..triangulate import MAX_POINTS
 from . import _sizing, occ
 from .edges import EdgeSampling, SizingOptions, edge_geometry
 from .faces import (
@@ -612,19 +612,13 @@ def _equilateral_nodes(area: float, h: float) -> float:
     return 2.0 * float(area) / (math.sqrt(3.0) * float(h) ** 2)
 
 
-def _kernel_max_points() -> int:
-    from ..triangulate import triangulate
-
-    return int(inspect.signature(triangulate).parameters["max_points"].default)
-
-
 def _check_node_estimate(
     maps: occ.ShapeMaps, planar: list[int], face_h: dict, size: float, max_points
 ) -> None:
     """Raise TooManyPoints when the planar faces at their target sizes clearly need more than
     ``max_points`` nodes (a lower bound: the size field never exceeds a face's target)."""
     try:
-        limit = _kernel_max_points() if max_points is None else float(max_points)
+        limit = MAX_POINTS if max_points is None else float(max_points)
     except (TypeError, ValueError):
         return  # the kernel reports a bad max_points itself
     # first a bound from the shape's box alone (a plane section of a box of sides a, b, c has an area of at
