@@ -19,7 +19,7 @@ from .kernel.status import RS_INSERTED, RS_TESTED
 from .mesh2d import Mesh2D
 from .sizing import make_size_field
 from .surface import SurfaceMesh
-from .triangulate import MAX_POINTS
+from .triangulate import MAX_POINTS, RELAXATION, SMOOTH_ITERATIONS
 
 if TYPE_CHECKING:
     from .kernel.state import Workspace
@@ -345,9 +345,9 @@ class _Refinement:
         TG = np.zeros(ws.T.shape[0])
         TS = np.zeros(ws.T.shape[0])
         g, s = np.empty(256), np.empty(256)
-        for _ in range(4):
+        for _ in range(SMOOTH_ITERATIONS):
             cache_star_shapes(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), ring, 256, TG, TS)
-            _, moved, _, n_stack = smooth_pass(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), 0.7, self.sin2,
+            _, moved, _, n_stack = smooth_pass(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), RELAXATION, self.sin2,
                                                ring, 256, ws.STK, TG, TS, g, s)
             if n_stack >= ws.STK.shape[0]:
                 _lawson_all(ws)  # the moved nodes' stars did not all fit on the stack: flip everywhere
