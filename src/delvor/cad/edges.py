@@ -189,8 +189,13 @@ def edge_geometry(index: int, edge, v0: int, v1: int, v0_xyz: np.ndarray, v1_xyz
         u = np.linspace(u0, u1, m)
         xyz, d1, d2 = curve.derivatives(u)
         speed = np.linalg.norm(d1, axis=1)
+        # |d1 x d2| / |d1|^3, the cross product's components written out (np.cross's operations, without
+        # its overhead of about 0.2 ms on the 2049-point grid)
+        cx = d1[:, 1] * d2[:, 2] - d1[:, 2] * d2[:, 1]
+        cy = d1[:, 2] * d2[:, 0] - d1[:, 0] * d2[:, 2]
+        cz = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
         with np.errstate(divide="ignore", invalid="ignore"):
-            kappa = np.linalg.norm(np.cross(d1, d2), axis=1) / speed**3
+            kappa = np.sqrt(cx * cx + cy * cy + cz * cz) / speed**3
         kappa = np.where(np.isfinite(kappa), kappa, 0.0)
         ds = curve.interval_lengths(u)
         s = np.concatenate([[0.0], np.cumsum(ds)])
