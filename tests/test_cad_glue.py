@@ -138,7 +138,7 @@ def test_a_face_whose_boundary_sizes_are_within_one_grading_step_gets_its_size_t
     for n, kind in ((9, "uniform"), (11, "uniform"), (13, "callable")):  # 10 / n: 1.11, 0.91 and 0.77
         loop = square(n)
         h_b = np.full(len(loop), min(10.0 / n, 1.0))
-        out = mesh_face_task(FaceTask(0, (loop,), h_b, 1.0, alpha, 0.05, {}, "test"))
+        out = mesh_face_task(FaceTask(0, (loop,), h_b, 1.0, alpha, 0.05, {}, (0.0, 0.0, 0.0)))
         assert out["info"]["size_kind"] == kind
         if kind == "uniform":
             assert np.all(out["node_size"] == 1.0)

@@ -602,7 +602,7 @@ def _face_task(f, frame, kept, points3, h_face, opts, kopts, area) -> FaceTask:
         alpha=float(opts.alpha),
         h_min=float(opts.min_size),
         kernel_options=dict(kopts),
-        where=where(np.add.reduce(p3, axis=0) / len(ids)),  # the operations of p3.mean(axis=0)
+        where=tuple((np.add.reduce(p3, axis=0) / len(ids)).tolist()),  # the operations of p3.mean(axis=0)
         cost=float(len(ids) + _equilateral_nodes(area, h_face)),
     )
 

@@ -59,7 +59,8 @@ class FaceTask:
 
     ``loops``: the boundary nodes of each loop in the face's plane frame (outer loop first), ``(n, 2)``
     float64 each; ``boundary_size``: the size at each of those nodes (all loops concatenated); the size field
-    is :func:`delvor.cad._field.face_size` of them. ``where``: the face's position, for messages.
+    is :func:`delvor.cad._field.face_size` of them. ``where``: the face's centre (x, y, z), for messages
+    (formatted only when one is written).
     """
 
     index: int
@@ -69,8 +70,14 @@ class FaceTask:
     alpha: float
     h_min: float
     kernel_options: dict
-    where: str
+    where: tuple
     cost: float = 0.0
+
+
+def _label(task: FaceTask) -> str:
+    from .faces import where
+
+    return f"face {task.index} at {where(task.where)}"
 
 
 def mesh_face_task(task: FaceTask) -> dict:
@@ -94,24 +101,23 @@ def mesh_face_task(task: FaceTask) -> dict:
     loops = [np.asarray(lp, dtype=np.float64) for lp in task.loops]
     xy = np.concatenate(loops)
     size = face_size(xy, task.boundary_size, task.h_face, task.alpha, task.h_min)
-    label = f"face {task.index} at {task.where}"
     try:
         m = triangulate(loops, size, **task.kernel_options)
     except (SelfIntersection, DuplicateNodes) as exc:
-        raise InvalidFace(f"{label}: its wires intersect themselves or each other ({exc})") from exc
+        raise InvalidFace(f"{_label(task)}: its wires intersect themselves or each other ({exc})") from exc
     except (InvalidGeometry, InvalidInput) as exc:
-        raise InvalidFace(f"{label}: unusable boundary ({exc})") from exc
+        raise InvalidFace(f"{_label(task)}: unusable boundary ({exc})") from exc
     except (TooManyPoints, KernelFailure) as exc:
-        raise type(exc)(f"{label}: {exc}") from exc
+        raise type(exc)(f"{_label(task)}: {exc}") from exc
     except MeshError as exc:  # pragma: no cover - any other kernel error, with the face named
-        raise CADError(f"{label}: {exc}") from exc
+        raise CADError(f"{_label(task)}: {exc}") from exc
     scale = float((xy.max(axis=0) - xy.min(axis=0)).max()) or 1.0
     # np.allclose(..., rtol=0, atol=1e-9 scale) without its overhead (NaN fails the test as there)
     if m.n_boundary_nodes != len(xy) or not (
         float(np.abs(m.points[: len(xy)] - xy).max(initial=0.0)) <= 1e-9 * scale
     ):
         raise KernelFailure(
-            f"{label}: the 2D mesher changed the boundary nodes ({len(xy)} given, {m.n_boundary_nodes} "
+            f"{_label(task)}: the 2D mesher changed the boundary nodes ({len(xy)} given, {m.n_boundary_nodes} "
             "returned); the face would not conform to its neighbours"
         )
     info = dict(m.info)
