@@ -331,7 +331,7 @@ def test_smoothing_skips_the_exact_orientation_only_when_the_float_one_is_certai
     for p in _near_flat_triangles(rng, 3000):
         ax, ay, bx, by, cx, cy = map(Fraction, p)
         exact = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-        gamma, sin2, certain = shape_measures(*p)
+        gamma, _, certain = shape_measures(*p)
         if certain:
             assert exact > 0, p
         if exact <= 0:
