@@ -334,8 +334,6 @@ def test_smoothing_skips_the_exact_orientation_only_when_the_float_one_is_certai
         gamma, _, certain = shape_measures(*p)
         if certain:
             assert exact > 0, p
-        if exact <= 0:
-            assert gamma == 0.0 or not certain
         if gamma > 0.5:
             fat += 1
             certain_fat += bool(certain)

@@ -577,8 +577,6 @@ def loop_areas(pts, loop_offsets):
     return out
 
 
-
-
 @jit
 def check_coordinates(pts, loop_offsets, max_coordinate, min_extent, seg, seg_loop, bbox):
     """The first checks of :func:`delvor.domain.prepare_domain` in one pass, for the common case: True
