@@ -363,7 +363,6 @@ def prepare_domain(loops) -> Domain:
     offsets = np.array([0, *itertools.accumulate(sizes)], dtype=np.int64)
     points = np.ascontiguousarray(np.concatenate(arrays, axis=0), dtype=np.float64)
     n = points.shape[0]
-    counts = np.array(sizes, dtype=np.int64)
     # Coordinates, bounding box and segments in one compiled pass: segment t of loop k joins its nodes t
     # and t + 1 (cyclically), in input direction. Only a failure computes what its message needs.
     segments = np.empty((n, 2), dtype=np.int64)
@@ -385,7 +384,7 @@ def prepare_domain(loops) -> Domain:
     k = _k.first_collinear_loop(points, offsets)
     if k >= 0:
         raise InvalidGeometry(
-            f"loop {k} has zero area: all its {int(counts[k])} nodes (global nodes {int(offsets[k])}.."
+            f"loop {k} has zero area: all its {sizes[k]} nodes (global nodes {int(offsets[k])}.."
             f"{int(offsets[k + 1]) - 1}) lie on one line"
         )
 
@@ -398,7 +397,7 @@ def prepare_domain(loops) -> Domain:
     if orient[0] != 1 or (nloops > 1 and bool((orient[1:] != -1).any())):
         wanted = np.full(nloops, -1, dtype=np.int64)
         wanted[0] = 1
-        flip = np.repeat(orient != wanted, counts)
+        flip = np.repeat(orient != wanted, np.array(sizes, dtype=np.int64))
         segments[flip] = segments[flip][:, ::-1]
 
     if nloops > 1:
@@ -420,7 +419,7 @@ def prepare_domain(loops) -> Domain:
         segment_loop=segment_loop,
         loop_offsets=offsets,
         area=area,
-        bbox=tuple(float(v) for v in box),
+        bbox=tuple(box.tolist()),
     )
 
 

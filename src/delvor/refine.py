@@ -389,7 +389,7 @@ def _mesh_from_workspace(ws: Workspace, mesh: Mesh2D) -> Mesh2D:
     from .kernel.topology import compact_elements
 
     n = int(ws.cnt[0])
-    tri, nbr = compact_elements(ws.T, ws.N, int(ws.cnt[1]))
+    tri, nbr = compact_elements(ws.T, ws.N, int(ws.cnt[1]), n, 0)
     # boundary segments in the input order, each original segment followed along its new pieces
     sides = np.argwhere(nbr < 0)
     a = tri[sides[:, 0], sides[:, 1]]

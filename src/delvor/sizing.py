@@ -41,7 +41,9 @@ class SizeField:
         """Size at points (n, 2) (explicit fields only)."""
         xy = np.ascontiguousarray(xy, dtype=np.float64).reshape(-1, 2)
         if self.G.shape == (1, 1):  # a uniform size: nothing to interpolate (and no kernel to compile)
-            return np.full(len(xy), self.G[0, 0])
+            out = np.empty(len(xy))
+            out.fill(self.G[0, 0])
+            return out
         from .kernel.sizing_kernel import grid_sizes
 
         out = np.empty(len(xy))
@@ -56,7 +58,7 @@ class SizeField:
             h2 = float(self.G[0, 0]) ** 2 if abs(float(self.G[0, 0])) < 1e154 else math.inf
             return 2.0 * area * (1.0 / h2 if h2 > 0.0 else math.inf) / math.sqrt(3.0)
         with np.errstate(divide="ignore", over="ignore"):  # a size whose square underflows: infinitely many
-            inv = np.mean(1.0 / self.G**2)
+            inv = (1.0 / self.G**2).sum() / self.G.size  # np.mean, to the bit, without its overhead
         return 2.0 * area * inv / math.sqrt(3.0)
 
 
@@ -99,6 +101,8 @@ def make_size_field(size, bbox) -> SizeField:
     """Turn the user's ``size`` (None, a number or a callable) into a :class:`SizeField`."""
     if size is None:
         return SizeField(np.zeros((0, 0)), np.zeros(4), "implicit")
+    if type(size) is float and 0.0 < size < math.inf:  # the common case, without the checks below
+        return SizeField(np.array([[size]]), np.zeros(4), "uniform")
     if callable(size):
         xmin, ymin, xmax, ymax = bbox
         span = max(xmax - xmin, ymax - ymin)

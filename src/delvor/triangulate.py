@@ -14,8 +14,10 @@ The pipeline, each step a kernel function (see ``kernel/__init__.py`` for the pa
 
 from __future__ import annotations
 
+import functools
 import math
 import time
+import types
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
@@ -31,8 +33,8 @@ from .sizing import make_size_field
 if TYPE_CHECKING:
     from .kernel.state import Workspace
 
-# The compiled kernel (numba) is imported by the functions that call it, on the first mesh: ``import
-# delvor`` stays free of numba.
+# The compiled kernel (numba) is imported on the first mesh (:func:`_kernel`): ``import delvor`` stays free
+# of numba.
 
 __all__ = ["triangulate"]
 
@@ -58,6 +60,22 @@ MAX_POINTS = 20_000_000
 #: Over-relaxation (above 1) lowers it.
 SMOOTH_ITERATIONS = 3
 RELAXATION = 0.9
+
+
+@functools.cache
+def _kernel() -> types.SimpleNamespace:
+    """The kernel functions this module calls, imported once (each import statement in a function costs
+    a few microseconds at every call, and a CAD model meshes hundreds of small faces)."""
+    from .kernel import constrain, insert, locate, refine, smooth, state, topology
+
+    return types.SimpleNamespace(
+        flag_segments=constrain.flag_segments, lawson=constrain.lawson,
+        recover_segments=constrain.recover_segments, remove_exterior=constrain.remove_exterior,
+        boundary_triangulation=insert.boundary_triangulation, insertion_order=locate.insertion_order,
+        spatial_renumber=locate.spatial_renumber, refine=refine.refine, seed_bad_shapes=refine.seed_bad_shapes,
+        seed_queue=refine.seed_queue, cache_shapes=smooth.cache_shapes, smooth_pass=smooth.smooth_pass,
+        Workspace=state.Workspace, compact_elements=topology.compact_elements,
+    )
 
 
 def _fail(status: int, where: str) -> KernelFailure:
@@ -135,13 +153,7 @@ def triangulate(
     seed
         Seed of the randomized insertion order (same input and seed, same mesh, bit for bit).
     """
-    from .kernel.constrain import flag_segments, recover_segments, remove_exterior
-    from .kernel.insert import boundary_triangulation
-    from .kernel.locate import insertion_order, spatial_renumber
-    from .kernel.refine import seed_bad_shapes, seed_queue
-    from .kernel.smooth import cache_shapes, smooth_pass
-    from .kernel.state import Workspace
-
+    K = _kernel()
     t_start = time.perf_counter()
     dom = prepare_domain(loops)
     min_angle = _option(min_angle, "min_angle", 0.0, 34.0)
@@ -170,14 +182,14 @@ def triangulate(
         raise TooManyPoints(f"{what} would need {need} nodes, more than max_points={max_points:,}")
 
     sin2_min = math.sin(math.radians(min_angle)) ** 2
-    ws = Workspace(nb, nb + 4 + int(1.25 * estimate) + 64)
+    ws = K.Workspace(nb, nb + 4 + int(1.25 * estimate) + 64)
     ws.P[:nb] = dom.points
     walk_limit = 4 * (nb + int(estimate)) + 1000
     timings = {}
 
     # 2. boundary triangulation in the fictitious rectangle (section 4)
-    order = insertion_order(dom.points, seed)
-    status, node = boundary_triangulation(*ws.insert_args, nb, order, walk_limit)
+    order = K.insertion_order(dom.points, seed)
+    status, node = K.boundary_triangulation(*ws.insert_args, nb, order, walk_limit)
     if status != st.OK:
         raise _fail(status, f"boundary triangulation, inserting node {node}")
 
@@ -187,8 +199,8 @@ def triangulate(
     seg = np.ascontiguousarray(dom.segments, dtype=np.int64)
     # the boundary triangulation is Delaunay: when it holds every segment there is nothing to recover or
     # flip (and the recovery kernels are not compiled for such domains)
-    if flag_segments(ws.T, ws.N, ws.C, ws.VT, seg, walk_limit) >= 0:
-        status, k, node = recover_segments(ws.P, ws.T, ws.N, ws.C, ws.VT, EL, ER, seg, walk_limit)
+    if K.flag_segments(ws.T, ws.N, ws.C, ws.VT, seg, walk_limit) >= 0:
+        status, k, node = K.recover_segments(ws.P, ws.T, ws.N, ws.C, ws.VT, EL, ER, seg, walk_limit)
         if status != st.OK:
             raise _fail(status, f"segment {k} {tuple(seg[k])}" + (f" (node {node} lies on it)" if node >= 0 else ""))
         _lawson_all(ws)
@@ -199,7 +211,7 @@ def triangulate(
         # hole's spacing, however far from the hole the point is)
         whole = ws.live_triangles()
         background = ws.T[whole], ws.N[whole], whole
-    status, kept = remove_exterior(ws.T, ws.N, ws.C, seg, ws.FREE, ws.cnt, ws.VT, ws.STK, nb, walk_limit)
+    status, kept = K.remove_exterior(ws.T, ws.N, ws.C, seg, ws.FREE, ws.cnt, ws.VT, ws.STK, nb, walk_limit)
     if status != st.OK:
         raise _fail(status, "exterior removal")
     timings["boundary"] = time.perf_counter() - t_start
@@ -207,9 +219,8 @@ def triangulate(
         _check(ws, dom, delaunay=True, stage="boundary triangulation")
 
     # node spacings at the boundary nodes: eq. (5) on the boundary triangulation, or the size field
-    live = ws.live_triangles()
-    tri = ws.T[live]
     if field.implicit:
+        tri = ws.T[ws.live_triangles()]
         ws.H[:nb] = _min_incident_edge(ws.P, tri, nb)
         # nodes that the implicit spacing asks for: 2 / (sqrt(3) h^2) integrated over the background
         estimate = 2.0 / math.sqrt(3.0) * float(_integral_inverse_square(ws.P, tri, ws.H).sum())
@@ -238,7 +249,7 @@ def triangulate(
     # 4. refinement (section 5)
     if refine:
         t0 = time.perf_counter()
-        seed_queue(ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]))
+        K.seed_queue(ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]))
         params = np.array(
             [size_ratio, sin2_min, rho_min, node_bound + 4, walk_limit, spacing_factor,
              _PLACEMENTS[placement], shape_spacing_factor, 0.0]
@@ -246,10 +257,10 @@ def triangulate(
         for repair in (0.0, 1.0):
             params[8] = repair
             if repair:
-                seed_bad_shapes(ws.P, ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]), sin2_min)
+                K.seed_bad_shapes(ws.P, ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]), sin2_min)
             _run_refine(ws, field, params, max_points, node_bound)
         # the nodes and elements in space-filling-curve order, for the sweeps that follow
-        spatial_renumber(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, nb + 4, int(ws.cnt[0]), int(ws.cnt[1]), ws.cnt)
+        K.spatial_renumber(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, nb + 4, int(ws.cnt[0]), int(ws.cnt[1]), ws.cnt)
         timings["refine"] = time.perf_counter() - t0
         if debug:
             _check(ws, dom, delaunay=True, stage="refinement")
@@ -266,9 +277,9 @@ def triangulate(
         stale = True  # TG / TS are out of date: before the first pass and after flips (a pass keeps them)
         for it in range(smooth_iterations):
             if stale:
-                cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS)
+                K.cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS)
                 stale = False
-            status, moved, max_move, n_stack = smooth_pass(ws.P, ws.T, ws.N, ws.VT, nb + 4, n_points, relaxation,
+            status, moved, max_move, n_stack = K.smooth_pass(ws.P, ws.T, ws.N, ws.VT, nb + 4, n_points, relaxation,
                                                            sin2_min, ring, 256, ws.STK, TG, TS, scratch_g,
                                                            scratch_s)
             if it % 2 == 1 or it == smooth_iterations - 1 or moved == 0:
@@ -280,10 +291,10 @@ def triangulate(
             _check(ws, dom, delaunay=True, stage="smoothing")
 
     mesh = _compact(ws, user_dom, field, timings, exp)
+    rs = ws.RS.tolist()
     mesh.info.update(
-        tested=int(ws.RS[RS_TESTED]), inserted=int(ws.RS[RS_INSERTED]),
-        rejected_location=int(ws.RS[RS_REJECT_LOCATION]), rejected_spacing=int(ws.RS[RS_REJECT_SPACING]),
-        rejected_shape=int(ws.RS[RS_REJECT_SHAPE]), size_kind=field.kind,
+        tested=rs[RS_TESTED], inserted=rs[RS_INSERTED], rejected_location=rs[RS_REJECT_LOCATION],
+        rejected_spacing=rs[RS_REJECT_SPACING], rejected_shape=rs[RS_REJECT_SHAPE], size_kind=field.kind,
     )
     mesh.info["time"] = time.perf_counter() - t_start
     return mesh
@@ -293,7 +304,7 @@ def _scale_exponent(dom) -> int:
     """e such that the domain's extent times 2**-e is about 1; 0 when it is within 2**+-30 already."""
     xmin, ymin, xmax, ymax = dom.bbox
     span = max(xmax - xmin, ymax - ymin)
-    e = int(np.frexp(span)[1])
+    e = math.frexp(span)[1]
     return e if abs(e) > 30 else 0
 
 
@@ -326,10 +337,8 @@ def _describe(size, exp: int) -> str:
 
 def _run_refine(ws: Workspace, field, params: np.ndarray, max_points: int, node_bound: int) -> None:
     """Run the refinement sweep, growing the arrays whenever the kernel asks for room."""
-    from .kernel.refine import refine as _refine
-
     while True:
-        status = _refine(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, ws.MARK, ws.BLK, ws.CA, ws.CB, ws.CO, ws.CC,
+        status = _kernel().refine(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, ws.MARK, ws.BLK, ws.CA, ws.CB, ws.CO, ws.CC,
                          ws.FREE, ws.NEWT, ws.cnt, ws.Q, ws.INQ, ws.qs, field.G, field.GP, ws.BT, ws.BN, ws.BH,
                          ws.BGT, params, ws.RS)
         if status == st.FULL_POINTS:
@@ -354,10 +363,8 @@ def _lawson_all(ws: Workspace) -> int:
 
 def _lawson(ws: Workspace, n_stack: int) -> int:
     """Delaunay flips starting from the triangles in ``ws.STK[:n_stack]``; returns the number of flips."""
-    from .kernel.constrain import lawson
-
     ws.INQ[:] = 0
-    status, flips = lawson(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.STK, ws.INQ, n_stack, 64 * (int(ws.cnt[4]) + 16))
+    status, flips = _kernel().lawson(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.STK, ws.INQ, n_stack, 64 * (int(ws.cnt[4]) + 16))
     if status != st.OK:
         raise _fail(status, "Delaunay flips")
     return int(flips)
@@ -402,12 +409,9 @@ def _min_incident_edge(P: np.ndarray, tri: np.ndarray, n: int) -> np.ndarray:
 
 def _arrays(ws: Workspace):
     """Live triangles, NEXT and points with dead slots and the four fictitious nodes dropped."""
-    from .kernel.topology import compact_elements
-
     nb = ws.n_fixed
     n = int(ws.cnt[0])
-    tri, nbr = compact_elements(ws.T, ws.N, int(ws.cnt[1]))
-    tri[tri >= nb + 4] -= 4
+    tri, nbr = _kernel().compact_elements(ws.T, ws.N, int(ws.cnt[1]), nb, 4)
     points = np.concatenate([ws.P[:nb], ws.P[nb + 4 : n]])
     H = np.concatenate([ws.H[:nb], ws.H[nb + 4 : n]])
     return points, tri, nbr, H

@@ -150,9 +150,9 @@ def _query_grid(xs, ys, lab, x0, y0, dx, dy, bx, by, bh, alpha, cap, floor_):
 
 def _uniform(v: np.ndarray) -> bool:
     """Equally spaced, as ``np.linspace`` makes them (to a few units in the last place)."""
-    d = np.diff(v)
+    d = v[1:] - v[:-1]  # np.diff(v), without its overhead
     step = (v[-1] - v[0]) / (len(v) - 1)
-    return bool(np.all(np.abs(d - step) <= 1e-9 * abs(step)))
+    return bool((np.abs(d - step) <= 1e-9 * abs(step)).all())
 
 
 class ConeField:
@@ -186,17 +186,18 @@ class ConeField:
         self.h_min = float(h_min)
         lo = bxy.min(axis=0)
         hi = bxy.max(axis=0)
-        span = float(max(hi - lo)) or 1.0
+        span = float((hi - lo).max()) or 1.0
+        bh_min = float(self.bh.min()) if len(self.bh) else self.h_face
         # cells of half the smallest boundary size (the cones change little within one), at most
         # ``resolution`` of them along the longer side
         step = span / resolution
         if len(self.bh):
-            step = max(step, 0.5 * float(self.bh.min()))
+            step = max(step, 0.5 * bh_min)
         self.x0, self.y0 = float(lo[0] - step), float(lo[1] - step)
         self.nx = int(math.ceil((hi[0] - lo[0]) / step)) + 3
         self.ny = int(math.ceil((hi[1] - lo[1]) / step)) + 3
         self.dx = self.dy = step
-        smallest = max(self.h_min, min(self.h_face, float(self.bh.min()) if len(self.bh) else self.h_face))
+        smallest = max(self.h_min, min(self.h_face, bh_min))
         self.grid_cells = max(1, int(math.ceil(span / (self.GRID_STEP * smallest)))) if smallest > 0 else 256
         self._lab = None
 
@@ -284,6 +285,6 @@ def face_size(bxy, bh, h_face: float, alpha: float, h_min: float):
     allows between neighbours anyway, and a constant size is the kernel's fast path, with no field to
     sample."""
     h = max(float(h_face), float(h_min))
-    if float(np.min(bh)) * math.exp(alpha) >= h:
+    if float(np.asarray(bh).min()) * math.exp(alpha) >= h:
         return h
     return ConeField(bxy, bh, h_face, alpha, h_min)

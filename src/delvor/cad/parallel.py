@@ -30,7 +30,19 @@ from typing import Any
 import numpy as np
 
 from .. import errors
-from ..errors import InvalidInput, KernelFailure, MeshError
+from ..errors import (
+    CADError,
+    DuplicateNodes,
+    InvalidFace,
+    InvalidGeometry,
+    InvalidInput,
+    KernelFailure,
+    MeshError,
+    SelfIntersection,
+    TooManyPoints,
+)
+from ..triangulate import triangulate
+from ._field import face_size
 
 __all__ = [
     "FaceTask",
@@ -86,17 +98,6 @@ def mesh_face_task(task: FaceTask) -> dict:
     The first ``sum(len(loop))`` points are the given boundary nodes, in order. Raises the
     :class:`delvor.MeshError` subclass of the failure, its message naming the face.
     """
-    from ..errors import (
-        CADError,
-        DuplicateNodes,
-        InvalidFace,
-        InvalidGeometry,
-        SelfIntersection,
-        TooManyPoints,
-    )
-    from ..triangulate import triangulate
-    from ._field import face_size
-
     t0 = time.perf_counter()
     loops = [np.asarray(lp, dtype=np.float64) for lp in task.loops]
     xy = np.concatenate(loops)
@@ -111,11 +112,8 @@ def mesh_face_task(task: FaceTask) -> dict:
         raise type(exc)(f"{_label(task)}: {exc}") from exc
     except MeshError as exc:  # pragma: no cover - any other kernel error, with the face named
         raise CADError(f"{_label(task)}: {exc}") from exc
-    scale = float((xy.max(axis=0) - xy.min(axis=0)).max()) or 1.0
-    # np.allclose(..., rtol=0, atol=1e-9 scale) without its overhead (NaN fails the test as there)
-    if m.n_boundary_nodes != len(xy) or not (
-        float(np.abs(m.points[: len(xy)] - xy).max(initial=0.0)) <= 1e-9 * scale
-    ):
+    # the boundary nodes come back unmoved, to the bit (NaN fails the test)
+    if m.n_boundary_nodes != len(xy) or not (m.points[: len(xy)] == xy).all():
         raise KernelFailure(
             f"{_label(task)}: the 2D mesher changed the boundary nodes ({len(xy)} given, {m.n_boundary_nodes} "
             "returned); the face would not conform to its neighbours"

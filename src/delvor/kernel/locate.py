@@ -168,6 +168,8 @@ def insertion_order(points: np.ndarray, seed: int = 0) -> np.ndarray:
         chunk = perm[lo:hi]
         order.append(chunk[np.argsort(keys[chunk], kind="stable")])
         lo = hi
+    if len(order) == 1:  # a single round (up to 64 points): nothing to join
+        return order[0]
     return np.concatenate(order) if order else perm
 
 

@@ -27,7 +27,8 @@ class Workspace:
         self.qs = np.zeros(3, dtype=np.int64)
         self.RS = np.zeros(RS_SIZE, dtype=np.int64)
         self.STK = np.zeros(cap_tri + 8, dtype=np.int64)
-        self.BGT = np.full(cap_points, -1, dtype=np.int64)  # background element of each node
+        self.BGT = np.empty(cap_points, dtype=np.int64)  # background element of each node
+        self.BGT.fill(-1)
         # the background mesh of the implicit spacing (eq. 6): elements, NEXT, node spacings
         self.BT = np.zeros((0, 3), dtype=np.int64)
         self.BN = np.zeros((0, 3), dtype=np.int64)

@@ -174,17 +174,24 @@ def flip(T, N, C, VT, t, i):
 def new_state_arrays(cap_points: int, cap_triangles: int):
     """Allocate the kernel arrays (points, KLM, NEXT, constraint flags, node->triangle, node sizes)."""
     P = np.zeros((cap_points, 2), dtype=np.float64)
-    T = np.full((cap_triangles, 3), -1, dtype=np.int64)
-    N = np.full((cap_triangles, 3), -1, dtype=np.int64)
+    T = np.empty((cap_triangles, 3), dtype=np.int64)
+    N = np.empty((cap_triangles, 3), dtype=np.int64)
+    VT = np.empty(cap_points, dtype=np.int64)
+    for a in (T, N, VT):  # np.full without its overhead (a face of a CAD model is often a few elements)
+        a.fill(-1)
     C = np.zeros((cap_triangles, 3), dtype=np.uint8)
-    VT = np.full(cap_points, -1, dtype=np.int64)
     H = np.zeros(cap_points, dtype=np.float64)
     return P, T, N, C, VT, H
 
 
 @jit(allocates=True)
-def compact_elements(T, N, high):
-    """The live elements (T[j, 0] >= 0) renumbered 0, 1, ... in slot order: (KLM, NEXT) as new arrays."""
+def compact_elements(T, N, high, first_dropped, n_dropped):
+    """The live elements (T[j, 0] >= 0) renumbered 0, 1, ... in slot order: (KLM, NEXT) as new arrays.
+
+    The nodes ``first_dropped .. first_dropped + n_dropped - 1`` (the fictitious rectangle's corners, which
+    no live element uses) are dropped from the numbering: the nodes after them move down by ``n_dropped``.
+    """
+    shift_from = first_dropped + n_dropped
     new_id = np.full(high, -1, dtype=np.int64)
     m = 0
     for t in range(high):
@@ -198,7 +205,8 @@ def compact_elements(T, N, high):
         if j < 0:
             continue
         for i in range(3):
-            tri[j, i] = T[t, i]
+            v = T[t, i]
+            tri[j, i] = v - n_dropped if v >= shift_from else v
             u = N[t, i]
             nbr[j, i] = new_id[u] if u >= 0 else -1
     return tri, nbr
