@@ -285,7 +285,8 @@ def test_smoothing_pass_keeps_the_shape_cache_exact():
     ws = ref._workspace(m.points, m.triangles, m.neighbors, m.node_size, background=False)
     high = int(ws.cnt[1])
     TG, TS = np.zeros(ws.T.shape[0]), np.zeros(ws.T.shape[0])
-    cache_shapes(ws.P, ws.T, high, TG, TS)
+    none = np.empty(0, np.int64)
+    cache_shapes(ws.P, ws.T, high, TG, TS, none, -1)
     ring, ng, ns = np.empty(256, np.int64), np.empty(256), np.empty(256)
     sin2 = math.sin(math.radians(30.0)) ** 2
     total = 0
@@ -296,8 +297,51 @@ def test_smoothing_pass_keeps_the_shape_cache_exact():
         total += moved
     assert total > 50
     TG2, TS2 = np.zeros_like(TG), np.zeros_like(TS)
-    cache_shapes(ws.P, ws.T, high, TG2, TS2)
+    cache_shapes(ws.P, ws.T, high, TG2, TS2, none, -1)
     assert np.array_equal(TG[:high], TG2[:high]) and np.array_equal(TS[:high], TS2[:high])
+
+
+def test_the_shapes_of_the_flipped_triangles_refresh_the_cache_exactly():
+    """After the Delaunay flips that follow a smoothing sweep, only the triangles the flips list are
+    recomputed; the cache must then equal a fresh ``cache_shapes`` of every triangle, to the bit (and a
+    list too short for the flips holds only the first ones)."""
+    import sys
+
+    from delvor.kernel.smooth import cache_shapes, smooth_pass
+
+    ref = sys.modules["delvor.refine"]
+    tri = sys.modules["delvor.triangulate"]
+    m = delvor.triangulate([[(0, 0), (1, 0), (1, 1), (0, 1)]], 0.04, smooth=False)
+    none = np.empty(0, np.int64)
+    sin2 = math.sin(math.radians(30.0)) ** 2
+
+    def smoothed():
+        """A workspace after one strongly over-relaxed sweep (many sides no longer Delaunay), its cache."""
+        ws = ref._workspace(m.points, m.triangles, m.neighbors, m.node_size, background=False)
+        TG, TS = np.zeros(ws.T.shape[0]), np.zeros(ws.T.shape[0])
+        cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, none, -1)
+        ring, ng, ns = np.empty(256, np.int64), np.empty(256), np.empty(256)
+        smooth_pass(ws.P, ws.T, ws.N, ws.VT, m.n_boundary_nodes, m.n_points, 1.6, sin2, ring, 256, ws.STK, TG, TS,
+                    ng, ns)
+        return ws, TG, TS
+
+    ws, TG, TS = smoothed()
+    high = int(ws.cnt[1])
+    before = ws.T.copy()
+    record = np.full(ws.T.shape[0], -1, dtype=np.int64)
+    flips = tri._lawson_all(ws, record)
+    assert flips > 5
+    changed = np.flatnonzero((ws.T != before).any(axis=1))
+    assert len(changed) and set(changed.tolist()) <= set(record[: 2 * flips].tolist())
+    cache_shapes(ws.P, ws.T, high, TG, TS, record, 2 * flips)
+    TG2, TS2 = np.zeros_like(TG), np.zeros_like(TS)
+    cache_shapes(ws.P, ws.T, high, TG2, TS2, none, -1)
+    assert np.array_equal(TG[:high], TG2[:high]) and np.array_equal(TS[:high], TS2[:high])
+
+    ws, _, _ = smoothed()
+    short = np.full(5, -7, dtype=np.int64)  # room for 2 flips
+    assert tri._lawson_all(ws, short) == flips
+    assert short[:4].tolist() == record[:4].tolist() and short[4] == -7
 
 
 def _near_flat_triangles(rng, n):

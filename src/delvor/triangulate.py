@@ -274,16 +274,19 @@ def triangulate(
         TG = np.zeros(ws.T.shape[0])
         TS = np.zeros(ws.T.shape[0])
         n_points = int(ws.cnt[0])
-        stale = True  # TG / TS are out of date: before the first pass and after flips (a pass keeps them)
+        # TG / TS hold every triangle's shape (a pass keeps them current); after flips only the flipped
+        # triangles are recomputed (a few hundred of 340k on the 300k plate), listed by the flips in CA
+        # (insertion scratch, free while smoothing)
+        K.cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, ws.CA, -1)
         for it in range(smooth_iterations):
-            if stale:
-                K.cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS)
-                stale = False
             status, moved, max_move, n_stack = K.smooth_pass(ws.P, ws.T, ws.N, ws.VT, nb + 4, n_points, relaxation,
                                                            sin2_min, ring, 256, ws.STK, TG, TS, scratch_g,
                                                            scratch_s)
             if it % 2 == 1 or it == smooth_iterations - 1 or moved == 0:
-                stale = _lawson_all(ws) > 0
+                flips = _lawson_all(ws, ws.CA)
+                if it < smooth_iterations - 1 and moved > 0 and flips > 0:
+                    listed = 2 * flips if 2 * flips < ws.CA.shape[0] else -1  # all, if the list overflowed
+                    K.cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, ws.CA, listed)
             if moved == 0:
                 break
         timings["smooth"] = time.perf_counter() - t0
@@ -355,16 +358,21 @@ def _run_refine(ws: Workspace, field, params: np.ndarray, max_points: int, node_
             return
 
 
-def _lawson_all(ws: Workspace) -> int:
+_NO_RECORD = np.empty(0, dtype=np.int64)
+
+
+def _lawson_all(ws: Workspace, flipped: np.ndarray = _NO_RECORD) -> int:
     live = ws.live_triangles()
     ws.STK[: len(live)] = live
-    return _lawson(ws, len(live))
+    return _lawson(ws, len(live), flipped)
 
 
-def _lawson(ws: Workspace, n_stack: int) -> int:
-    """Delaunay flips starting from the triangles in ``ws.STK[:n_stack]``; returns the number of flips."""
+def _lawson(ws: Workspace, n_stack: int, flipped: np.ndarray = _NO_RECORD) -> int:
+    """Delaunay flips starting from the triangles in ``ws.STK[:n_stack]``; returns the number of flips.
+    The triangles of each flip go to ``flipped`` while there is room (see ``kernel.constrain.lawson``)."""
     ws.INQ[:] = 0
-    status, flips = _kernel().lawson(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.STK, ws.INQ, n_stack, 64 * (int(ws.cnt[4]) + 16))
+    status, flips = _kernel().lawson(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.STK, ws.INQ, n_stack,
+                                     64 * (int(ws.cnt[4]) + 16), flipped)
     if status != st.OK:
         raise _fail(status, "Delaunay flips")
     return int(flips)

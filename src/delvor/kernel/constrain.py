@@ -198,13 +198,14 @@ def is_locally_delaunay(P, T, N, t, i):
 
 
 @jit
-def lawson(P, T, N, C, VT, STK, ONSTK, n_stack, max_flips):
+def lawson(P, T, N, C, VT, STK, ONSTK, n_stack, max_flips, FLIPPED):
     """Flip non-constrained sides that fail the empty-circle test until none does (Lawson 1977).
 
     ``STK[:n_stack]`` holds the triangles to start from (all three sides of each are examined);
     ``ONSTK`` flags the triangles on the stack, so the stack never holds a triangle twice, and a side
     between two triangles on the stack is tested once (by the one that comes off last).
-    Returns (status, number of flips).
+    The two triangles of flip ``f`` are written to ``FLIPPED[2 f]`` and ``FLIPPED[2 f + 1]`` while there
+    is room (an empty array records nothing). Returns (status, number of flips).
 
     Notes
     -----
@@ -231,6 +232,9 @@ def lawson(P, T, N, C, VT, STK, ONSTK, n_stack, max_flips):
                 continue
             if not is_locally_delaunay(P, T, N, t, i):
                 u = flip(T, N, C, VT, t, i)
+                if 2 * flips + 1 < FLIPPED.shape[0]:
+                    FLIPPED[2 * flips] = t
+                    FLIPPED[2 * flips + 1] = u
                 flips += 1
                 if flips > max_flips:
                     return FLIP_FAILED, flips

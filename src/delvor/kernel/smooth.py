@@ -71,8 +71,13 @@ def shape_measures(ax, ay, bx, by, cx, cy):
 
 
 @jit
-def cache_shapes(P, T, high, TG, TS):
-    """gamma and sin^2(smallest angle) of every live triangle, into TG and TS."""
+def cache_shapes(P, T, high, TG, TS, LIST, n_list):
+    """gamma and sin^2(smallest angle) of every live triangle, into TG and TS; with ``n_list >= 0``, of
+    the triangles ``LIST[:n_list]`` only (the ones that Delaunay flips changed)."""
+    if n_list >= 0:
+        for q in range(n_list):
+            _cache_shape(P, T, LIST[q], TG, TS)
+        return
     for t in range(high):
         if T[t, 0] >= 0:
             _cache_shape(P, T, t, TG, TS)
