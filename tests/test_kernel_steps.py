@@ -257,6 +257,27 @@ def test_spatial_renumbering_keeps_the_mesh_and_orders_nodes_along_the_hilbert_c
     assert np.array_equal(ws.H[:n][np.lexsort(P.T)], m.node_size[np.lexsort(m.points.T)])
 
 
+def test_hilbert_keys_four_levels_at_a_time_follow_the_level_by_level_rule():
+    """The kernel's table-driven Hilbert index equals the rule applied one level at a time, on random cells,
+    the grid's corners and edges, and the cells where each level's quadrant changes; and it is a Hilbert
+    curve: consecutive indices are neighbouring cells."""
+    from delvor.kernel._jit import python_callable
+    from delvor.kernel.locate import _hilbert_d, _hilbert_d16
+
+    d16 = python_callable(_hilbert_d16)
+    rng = np.random.default_rng(7)
+    cells = [(int(x), int(y)) for x, y in rng.integers(0, 65536, (4000, 2))]
+    edge = [0, 1, 2, 3, 15, 16, 255, 256, 4095, 4096, 32767, 32768, 65534, 65535]
+    cells += [(x, y) for x in edge for y in edge]
+    cells += [(2**k - 1 + dx, y) for k in range(1, 16) for dx in (0, 1) for y in (0, 21845, 65535)]
+    for x, y in cells:
+        assert d16(x, y) == _hilbert_d(65536, x, y), (x, y)
+    # the rule itself: on a 16 x 16 grid every index is used once and consecutive ones are neighbours
+    where = {_hilbert_d(16, x, y): (x, y) for x in range(16) for y in range(16)}
+    assert sorted(where) == list(range(256))
+    assert all(abs(where[i][0] - where[i + 1][0]) + abs(where[i][1] - where[i + 1][1]) == 1 for i in range(255))
+
+
 def test_radix_argsort32_is_numpy_stable_argsort():
     from delvor.kernel.locate import radix_argsort32
 
