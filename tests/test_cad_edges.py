@@ -216,3 +216,50 @@ def test_cone_field_on_a_grid_is_the_envelope_at_the_grids_points():
     assert np.array_equal(f.on_grid(*uneven), f(*np.meshgrid(*uneven)))
     flat = ConeField(b, np.full(len(b), 3.0), 2.5, 0.2, 0.05)  # no boundary size below the target
     assert np.array_equal(flat.on_grid(*uniform), np.full((71, 177), 2.5))
+
+
+def _one_raster_sweep(lab, val, bx, by, bh, alpha, x0, y0, dx, dy, nx, ny):
+    """A forward and a backward pass of the cone propagation, written plainly (every neighbour swept
+    before a node offered, then the row in reverse); whether any label changed."""
+    changed = False
+
+    def offer(j, i, s):
+        nonlocal changed
+        if s < 0:
+            return
+        x, y = x0 + i * dx, y0 + j * dy  # the kernel's operations, so that equal cones compare equal
+        v = bh[s] + alpha * math.sqrt((x - bx[s]) ** 2 + (y - by[s]) ** 2)
+        if v < val[j, i]:
+            val[j, i], lab[j, i] = v, s
+            changed = True
+
+    for sgn in (1, -1):
+        for j in range(ny) if sgn == 1 else range(ny - 1, -1, -1):
+            for i in range(nx) if sgn == 1 else range(nx - 1, -1, -1):
+                if 0 <= i - sgn < nx:
+                    offer(j, i, lab[j, i - sgn])
+                if 0 <= j - sgn < ny:
+                    for di in (-sgn, 0, sgn):
+                        if 0 <= i + di < nx:
+                            offer(j, i, lab[j - sgn, i + di])
+            for i in range(nx - 2, -1, -1) if sgn == 1 else range(1, nx):
+                offer(j, i, lab[j, i + sgn])
+    return changed
+
+
+def test_cone_propagation_stops_at_labels_that_a_whole_further_sweep_leaves_unchanged():
+    """The raster sweeps stop after the first pass (other than the very first) that changes nothing; the
+    labels must then be those of the rule "sweep until a whole sweep changes nothing": one more forward and
+    backward sweep over them (written plainly here) changes no label."""
+    from delvor.cad import _field
+
+    rng = np.random.default_rng(11)
+    for n, nx, ny in ((60, 90, 40), (40, 64, 64), (7, 30, 5)):
+        t = np.sort(rng.uniform(0, 2 * np.pi, n))
+        bx, by = np.ascontiguousarray(30 * np.cos(t)), np.ascontiguousarray(12 * np.sin(t) + rng.normal(0, 2, n))
+        bh = rng.uniform(0.2, 3.0, n)
+        x0, y0, dx, dy = -31.0, -19.0, 62.0 / (nx - 1), 38.0 / (ny - 1)
+        lab, val = _field._propagate(bx, by, bh, 0.22, x0, y0, dx, dy, nx, ny, 2.5)
+        lab2, val2 = lab.copy(), val.copy()
+        assert not _one_raster_sweep(lab2, val2, bx, by, bh, 0.22, x0, y0, dx, dy, nx, ny)
+        assert (lab >= 0).mean() > 0.2

@@ -53,11 +53,18 @@ def _propagate(bx, by, bh, alpha, x0, y0, dx, dy, nx, ny, cap):
 @jit(internal=True)
 def _sweeps(lab, val, bx, by, bh, alpha, x0, y0, dx, dy, nx, ny):
     """The raster sweeps of :func:`_propagate`: forward and backward passes, each node offered the cones of
-    the neighbours swept before it (then each row once more in reverse), until a sweep changes nothing.
-    (Without reference counting: the arrays' counts would otherwise be updated at every offer.)"""
+    the neighbours swept before it (then each row once more in reverse), until a pass other than the first
+    changes nothing. (Without reference counting: the arrays' counts would otherwise be updated at every
+    offer.)
+
+    A pass run twice changes nothing the second time (row by row: a row's result depends only on the row
+    swept before it, and offering the same cones again lowers no value). So once a pass changes nothing,
+    the labels are the other pass's output too, and the next pass would change nothing either: the sweeps
+    stop there, one pass before a whole unchanged sweep."""
+    passes = 0
     for _sweep in range(16):
-        changed = False
         for direction in range(2):
+            changed = False
             sgn = 1 if direction == 0 else -1
             for jj in range(ny):
                 j = jj if direction == 0 else ny - 1 - jj
@@ -86,8 +93,9 @@ def _sweeps(lab, val, bx, by, bh, alpha, x0, y0, dx, dy, nx, ny):
                     k = row + i
                     if _offer(lab, val, k, lab[k + sgn], x0 + i * dx, y, bx, by, bh, alpha):
                         changed = True
-        if not changed:
-            break
+            passes += 1
+            if not changed and passes > 1:
+                return
 
 
 @jit(inline="always")
