@@ -310,6 +310,20 @@ def maxrss_bytes() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * scale
 
 
+def machine_probe(repeat: int = 5) -> float:
+    """Seconds to sort one fixed array of 2**20 doubles (median of ``repeat``), taken in every worker just
+    before its timed calls: the same work each time, so a worker that ran in a slower spell of the machine
+    (a shared virtual machine's speed changes over minutes) shows it in the table."""
+    a = np.random.default_rng(12345).random(2**20)
+    times = []
+    for _ in range(repeat):
+        b = a.copy()
+        t0 = time.perf_counter()
+        b.sort()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
 def worker(mesher: str, case_path: str, out_path: str, repeat: int, baseline: bool) -> None:
     case = json.loads(Path(case_path).read_text())
     res: dict = dict(mesher=mesher, case=case["name"])
@@ -320,6 +334,7 @@ def worker(mesher: str, case_path: str, out_path: str, repeat: int, baseline: bo
         if baseline:
             res["maxrss"] = maxrss_bytes()
         else:
+            res["probe_s"] = machine_probe()
             times, out = [], None
             for _ in range(repeat):
                 out = None  # free the previous mesh before the next call
@@ -599,6 +614,8 @@ def report(args, argv, cases, rows, base) -> str:
         "but no meshing (" + ", ".join(f"{m} {fmt(None if b is None else b / 2**20, '.0f')} MiB" for m, b in base.items()) + ")",
         "- gamma = 2 r_in / R (1 for an equilateral triangle); band: fraction of edges whose length over the "
         "target size is in [1/sqrt2, sqrt2] (size null: boundary spacing interpolated by inverse squared distance)",
+        "- probe: the worker's time to sort a fixed array of 2^20 doubles just before its timed calls (the same "
+        "work in every row: rows with a higher probe ran while the machine was slower)",
         "",
         "## cases",
         "",
@@ -615,8 +632,8 @@ def report(args, argv, cases, rows, base) -> str:
         "## results",
         "",
         "| case | mesher | time (ms) | triangles | ns / triangle | vs Triangle | gamma mean | gamma p5 | "
-        "min angle | edges in band | peak mem (MiB) | boundary kept | notes |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|",
+        "min angle | edges in band | peak mem (MiB) | boundary kept | notes | probe (ms) |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---:|",
     ]
     for case, m, r, ref in rows:
         notes = []
@@ -635,14 +652,14 @@ def report(args, argv, cases, rows, base) -> str:
             msg = msg.replace("|", "\\|").replace("\n", " ")
             if len(msg) > 160:
                 msg = msg[:157] + "..."
-            out.append(f"| {case['name']} | {m} | " + " | ".join(["–"] * 10) + f" | {msg}{'; ' if notes else ''}{'; '.join(notes)} |")
+            out.append(f"| {case['name']} | {m} | " + " | ".join(["–"] * 10) + f" | {msg}{'; ' if notes else ''}{'; '.join(notes)} | – |")
             continue
         t = r["time"]
         out.append(
             f"| {case['name']} | {m} | {1e3 * t:.1f} | {r['n_tri']:,} | {1e9 * t / max(r['n_tri'], 1):.0f} | "
             f"{fmt(ref and t / ref, '.2f')} | {r['gamma_mean']:.4f} | {r['gamma_p05']:.4f} | {r['min_angle']:.2f} | "
             f"{100 * r['in_band']:.1f} % | {fmt(None if r.get('mem') is None else r['mem'] / 2**20, '.1f')} | {r['boundary']} | "
-            f"{'; '.join(notes)} |"
+            f"{'; '.join(notes)} | {fmt(None if r.get('probe_s') is None else 1e3 * r['probe_s'], '.1f')} |"
         )
     out.append("")
     return "\n".join(out)

@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_2d import load_note, machine, maxrss_bytes, source_state
+from bench_2d import load_note, machine, machine_probe, maxrss_bytes, source_state
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
@@ -244,6 +244,7 @@ def worker(mesher: str, case_name: str, out_path: str, repeat: int, scale: float
         res["build_s"] = time.perf_counter() - t0
         res.update(cad_facts(part))
         res["size"] = size
+        res["probe_s"] = machine_probe()
         if mesher in DELVOR:
             out = run_delvor(part, size, repeat, DELVOR[mesher])
         elif mesher == "gmsh":
@@ -420,6 +421,8 @@ def report(args, argv, meshers, rows) -> str:
         f"- load average (1/5/15 min) at start {args.load[0]}, at end {args.load[1]} "
         f"({load_note(args.load)}); the 1-minute load "
         "when each worker started is in the last column",
+        "- probe: the worker's time to sort a fixed array of 2^20 doubles just before its timed calls (the same "
+        "work in every row: rows with a higher probe ran while the machine was slower)",
         f"- time: one fresh process per mesher and case, the part built (or read) before timing; median of "
         f"{args.repeat} calls. delvor: wall time of `delvor.mesh(part, size)`, after a first call reported apart "
         "(numba compilation or cache load). Gmsh: `generate(2)` alone, Frontal-Delaunay, one thread, "
@@ -446,8 +449,8 @@ def report(args, argv, meshers, rows) -> str:
         "## results",
         "",
         "| case | mesher | time (ms) | first call (s) | triangles | µs / triangle | Gmsh / this | gamma mean | "
-        "gamma p5 | min angle | faces meshed | area | notes | load |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|",
+        "gamma p5 | min angle | faces meshed | area | notes | load | probe (ms) |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|",
     ]
     for case, results in rows:
         g = results.get("gmsh", {}).get("time")
@@ -456,7 +459,7 @@ def report(args, argv, meshers, rows) -> str:
             load1 = r.get("load_at_start", "").split("/")[0] or "–"
             if "error" in r:
                 msg = r["error"].replace("|", "\\|").replace("\n", " ")[:200]
-                out.append(f"| {case['name']} | {m} | " + " | ".join(["–"] * 10) + f" | {msg} | {load1} |")
+                out.append(f"| {case['name']} | {m} | " + " | ".join(["–"] * 10) + f" | {msg} | {load1} | – |")
                 continue
             notes = []
             planar = set(r["planar"])
@@ -477,7 +480,8 @@ def report(args, argv, meshers, rows) -> str:
             out.append(
                 f"| {case['name']} | {m} | {1e3 * t:.0f} | {fmt(r.get('first_s'), '.2f')} | {r['n_tri']:,} | "
                 f"{1e6 * t / max(r['n_tri'], 1):.1f} | {ratio} | {r['gamma_mean']:.4f} | {r['gamma_p05']:.4f} | "
-                f"{r['min_angle']:.2f} | {len(r['meshed_faces'])} | {100 * r['area_err']:+.3f} % | {'; '.join(notes)} | {load1} |"
+                f"{r['min_angle']:.2f} | {len(r['meshed_faces'])} | {100 * r['area_err']:+.3f} % | {'; '.join(notes)} | {load1} | "
+                f"{fmt(None if r.get('probe_s') is None else 1e3 * r['probe_s'], '.1f')} |"
             )
     out += [
         "",
