@@ -233,6 +233,50 @@ def test_exactly_collinear_scaled_and_translated_by_powers_of_two():
                 check_orient(*args)
 
 
+def test_the_collinear_shortcut_of_stage_two_answers_only_exact_zeros():
+    """Stage 2 of orient2d first asks whether the points are collinear in a way that needs no expansion
+    arithmetic (a product with an equal coordinate, or exact differences with equal exact products): that
+    test may say True only where the exact determinant is 0, and it must say True for nodes on an
+    axis-parallel line and on exactly representable diagonals; orient2d then returns exactly 0.0."""
+    shortcut = python_callable(pr._exactly_collinear)
+    rng = random.Random(17)
+    hits = 0
+    for _ in range(4000):
+        kind = rng.randrange(4)
+        x0, y0, h = rng.uniform(-1e3, 1e3), rng.uniform(-1e3, 1e3), rng.uniform(1e-3, 10)
+        xs = [x0 + h * rng.randrange(-50, 50) / 8 for _ in range(3)]
+        if kind == 0:  # on a horizontal line
+            p = (xs[0], y0, xs[1], y0, xs[2], y0)
+        elif kind == 1:  # on a vertical line
+            p = (y0, xs[0], y0, xs[1], y0, xs[2])
+        elif kind == 2:  # on a diagonal with small integer steps (exact)
+            t = [rng.randrange(-64, 64) for _ in range(3)]
+            p = (t[0] * 0.25, t[0] * 0.75, t[1] * 0.25, t[1] * 0.75, t[2] * 0.25, t[2] * 0.75)
+        else:  # nearly collinear: a rounded point of a general line, or one ulp off it
+            a, b = rng.uniform(-3, 3), rng.uniform(-3, 3)
+            p = tuple(v for x in xs for v in (x, a * x + b))
+            if rng.random() < 0.5:
+                p = p[:5] + (math.nextafter(p[5], math.inf),)
+        exact = exact_orient(*p)
+        said = shortcut(*p)
+        assert not said or exact == 0, p
+        if kind < 3:
+            assert said, p
+            hits += 1
+        if exact == 0:
+            assert orient2d(*p) == 0.0
+        check_orient(*p)
+    assert hits > 2500
+    # outside the range where Dekker's products are exact the product test declines (stage 2 scales)
+    tiny = (0.0, 0.0, 2.0**-450, 2.0**-450, 3.0 * 2.0**-450, 3.0 * 2.0**-450)
+    huge = (0.0, 0.0, 2.0**600, 2.0**600, 3.0 * 2.0**600, 3.0 * 2.0**600)
+    for p in (tiny, huge):
+        assert not shortcut(*p) and orient2d(*p) == 0.0
+    assert shortcut(0.0, 5.0, 2.0**-450, 5.0, 2.0**600, 5.0)  # on a horizontal line at any scale
+    for p in ((math.nan, 0.0, 1.0, 0.5, 2.0, 1.0), (math.inf, 0.0, math.inf, 0.0, math.inf, 0.0)):
+        assert not shortcut(*p) and math.isnan(orient2d(*p))
+
+
 # ----------------------------------------------------------------------------------------------------------
 # cocircular
 

@@ -522,7 +522,43 @@ def _incircle_exact(ax, ay, bx, by, cx, cy, dx, dy):
     return _finish(w[det + n - 1], -4 * s)
 
 
+_EXACT_LO = 2.0**-400  # differences in this range: Dekker's products are exact (no partial product
+_EXACT_HI = 2.0**400  # underflows below 2**-904 or overflows)
+
+
+@jit(internal=True)
+def _exactly_collinear(ax, ay, bx, by, cx, cy):
+    """True when a, b, c are collinear and that shows without expansion arithmetic; False says nothing
+    (stage 2 decides).
+
+    The determinant is ``(ax - cx)(by - cy) - (ay - cy)(bx - cx)`` in exact arithmetic. Each product is
+    exactly 0 when one of its coordinates is equal (``ax == cx`` or ``by == cy``; ``ay == cy`` or
+    ``bx == cx``): both are, for nodes on a line parallel to an axis, the usual reason for leaving the
+    filter (the determinant is 0.0 and so is its bound, but for the underflow guard). Otherwise, when the
+    four differences are exact (``_two_diff`` tails zero) and within ``_EXACT_LO .. _EXACT_HI``, the two
+    products are compared as two-term expansions (``_two_product``, exact there, and the pair is unique for
+    a value). Stage 2 costs about 350 ns where this costs a few."""
+    if not math.isfinite(ax + ay + bx + by + cx + cy):
+        return False  # a non-finite input (stage 2 returns NaN), or a sum that overflows: stage 2 decides
+    if (ax == cx or by == cy) and (ay == cy or bx == cx):
+        return True
+    acx, t0 = _two_diff(ax, cx)
+    bcy, t1 = _two_diff(by, cy)
+    acy, t2 = _two_diff(ay, cy)
+    bcx, t3 = _two_diff(bx, cx)
+    if t0 != 0.0 or t1 != 0.0 or t2 != 0.0 or t3 != 0.0:
+        return False
+    for d in (acx, bcy, acy, bcx):
+        if d != 0.0 and not (_EXACT_LO <= abs(d) <= _EXACT_HI):
+            return False
+    p, e = _two_product(acx, bcy)
+    q, f = _two_product(acy, bcx)
+    return p == q and e == f
+
+
 def _orient2d_stage2(ax, ay, bx, by, cx, cy):
+    if _exactly_collinear(ax, ay, bx, by, cx, cy):
+        return 0.0
     return _orient2d_exact(ax, ay, bx, by, cx, cy)
 
 
