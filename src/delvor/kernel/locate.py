@@ -44,50 +44,49 @@ def walk(P, T, N, C, t0, x, y, limit, stop_at_constraint):
     return t, 2
 
 
-def _hilbert_d(n, x, y):
-    """Index of cell (x, y) on the Hilbert curve filling an n x n grid (n a power of two): the rule, one
-    level at a time (plain Python; the kernel uses :data:`_HILBERT_TABLE`, built from it).
+def _hilbert_level(state, bx, by):
+    """One level of the Hilbert rule: the two index bits of the quadrant (bx, by) (the coordinates' bits at
+    that level) and the state for the levels below. The mirrors and transpositions of the levels above
+    compose to one of four states, ``2 * transposed + complemented``: the quadrant is read through them;
+    when its ry = 0 the rest of the curve is transposed, and also mirrored (both coordinates complemented)
+    when its rx = 1."""
+    swap, comp = state >> 1, state & 1
+    if swap:
+        bx, by = by, bx
+    rx, ry = bx ^ comp, by ^ comp
+    if ry == 0:
+        comp ^= rx
+        swap ^= 1
+    return (3 * rx) ^ ry, 2 * swap + comp
 
-    Per level, from the top bit down: the quadrant (rx, ry) gives two bits of the index; when ry = 0 the
-    rest of the curve is mirrored (both coordinates complemented, when rx = 1) and transposed.
-    """
+
+def _hilbert_d(n, x, y):
+    """Index of cell (x, y) on the Hilbert curve filling an n x n grid (n a power of two), one level at a
+    time from the top bit down (plain Python; the kernel uses :data:`_HILBERT_TABLE`, built from the same
+    rule)."""
     d = 0
+    state = 0
     s = n >> 1
     while s > 0:
-        rx = int((x & s) != 0)
-        ry = int((y & s) != 0)
-        d += s * s * ((3 * rx) ^ ry)
-        if ry == 0:
-            if rx == 1:
-                x = ~x
-                y = ~y
-            x, y = y, x
+        digit, state = _hilbert_level(state, int((x & s) != 0), int((y & s) != 0))
+        d = 4 * d + digit
         s >>= 1
     return d
 
 
 def _hilbert_table() -> np.ndarray:
-    """The Hilbert rule four levels at a time. The mirrors and transpositions of the levels above compose
-    to one of four states (transposed or not, complemented or not); entry ``state * 256 + 16 x4 + y4`` (x4,
-    y4: the next four bits of each coordinate) holds the eight bits of the index those levels give, times
-    4, plus the state after them."""
+    """:func:`_hilbert_level` four levels at a time: entry ``state * 256 + 16 x4 + y4`` (x4, y4: the next
+    four bits of each coordinate) holds the eight bits of the index those levels give, times 4, plus the
+    state after them."""
     table = np.empty(4 * 256, dtype=np.int64)
-    for state in range(4):
+    for start in range(4):
         for x4 in range(16):
             for y4 in range(16):
-                swap, comp = state >> 1, state & 1
-                d = 0
+                d, state = 0, start
                 for level in range(3, -1, -1):
-                    bx = (x4 >> level) & 1
-                    by = (y4 >> level) & 1
-                    if swap:
-                        bx, by = by, bx
-                    rx, ry = bx ^ comp, by ^ comp
-                    d = 4 * d + ((3 * rx) ^ ry)
-                    if ry == 0:
-                        comp ^= rx
-                        swap ^= 1
-                table[state * 256 + 16 * x4 + y4] = 4 * d + 2 * swap + comp
+                    digit, state = _hilbert_level(state, (x4 >> level) & 1, (y4 >> level) & 1)
+                    d = 4 * d + digit
+                table[start * 256 + 16 * x4 + y4] = 4 * d + state
     return table
 
 
