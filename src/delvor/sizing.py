@@ -101,8 +101,6 @@ def make_size_field(size, bbox) -> SizeField:
     """Turn the user's ``size`` (None, a number or a callable) into a :class:`SizeField`."""
     if size is None:
         return SizeField(np.zeros((0, 0)), np.zeros(4), "implicit")
-    if type(size) is float and 0.0 < size < math.inf:  # the common case, without the checks below
-        return SizeField(np.array([[size]]), np.zeros(4), "uniform")
     if callable(size):
         xmin, ymin, xmax, ymax = bbox
         span = max(xmax - xmin, ymax - ymin)
@@ -137,5 +135,6 @@ def make_size_field(size, bbox) -> SizeField:
         raise InvalidSize(
             f"size must be None, a positive number or a callable f(x, y), got {type(size).__name__}"
         ) from None
-    _check_positive(np.array([h]), "size")
+    if not (0.0 < h < math.inf):  # (the array check only to name the bad value)
+        _check_positive(np.array([h]), "size")
     return SizeField(np.array([[h]]), np.zeros(4), "uniform")
