@@ -12,6 +12,10 @@ Every run is a fresh ``python -c`` subprocess with ``NUMBA_CACHE_DIR`` set to a 
 - warm: the same in a new process once the directory holds the cache;
 - import: ``import delvor`` alone.
 
+Python's bytecode cache (``__pycache__``) is written and used as in a normal installation:
+``PYTHONDONTWRITEBYTECODE``, where set, is removed from the children's environment. It is not emptied for
+the cold runs (compiling delvor's sources to bytecode takes about 0.1 s of the 30).
+
 Wall time is taken around the subprocess (interpreter start-up and exit included); CPU time is the
 child's user + system time (``getrusage(RUSAGE_CHILDREN)``), which a busy machine inflates less. The child
 reports its own split (import, first call) and every kernel dispatcher that holds a compiled signature:
@@ -79,7 +83,10 @@ def main() -> None:
     args = ap.parse_args()
 
     cache = tempfile.mkdtemp(prefix="delvor-numba-cache-")
-    env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+    # Python's own bytecode cache is written as in a normal installation, also where the environment
+    # says otherwise (compiling delvor's sources afresh in every run costs about 0.1 s)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["NUMBA_CACHE_DIR"] = cache
     load0 = os.getloadavg()
     try:
         cold = []

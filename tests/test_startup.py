@@ -55,3 +55,34 @@ def test_warm_square_compiles_nothing_and_loads_only_its_kernels():
     unused = sorted(k for k in kernels if k.startswith(("kernel.checks.", "kernel.adapt.", "cad.")))
     assert unused == [], f"kernels triangulate does not use: {unused}"
     assert {"kernel.insert.boundary_triangulation", "kernel.refine.refine", "kernel.smooth.smooth_pass"} <= set(kernels)
+
+
+BLAS_CHILD = r"""
+import json, sys
+import numpy as np
+import delvor
+delvor.triangulate([[(0, 0), (1, 0), (1, 1), (0, 1)]], size=0.1)
+from numba.np import arraymath
+state = {"linalg_after_mesh": "scipy.linalg" in sys.modules, "have_blas": arraymath._HAVE_BLAS}
+import numba
+x = np.arange(12.0).reshape(3, 4) ** 1.5
+dot = numba.njit(lambda a, b: np.dot(a, b))(x, x.T)
+cov = numba.njit(lambda a: np.cov(a))(x)
+state["dot"] = bool(np.allclose(dot, x @ x.T))
+state["cov"] = bool(np.allclose(cov, np.cov(x)))
+print(json.dumps(state))
+"""
+
+
+def test_numba_is_set_up_without_importing_scipy_linalg_and_blas_still_works():
+    """The kernel's first use does not import ``scipy.linalg`` for numba's BLAS probe, numba's flag holds what
+    the probe itself finds, and functions that use BLAS compile and run afterwards (they import it then)."""
+    plain = subprocess.run(
+        [sys.executable, "-c", "import json; from numba.np import arraymath; print(json.dumps(arraymath._HAVE_BLAS))"],
+        capture_output=True, text=True, timeout=300, env=dict(os.environ), check=False)
+    assert plain.returncode == 0, plain.stderr
+    proc = subprocess.run([sys.executable, "-c", BLAS_CHILD], capture_output=True, text=True, timeout=900,
+                          env=dict(os.environ), check=False)
+    assert proc.returncode == 0, proc.stderr
+    state = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert state == {"linalg_after_mesh": False, "have_blas": json.loads(plain.stdout), "dot": True, "cov": True}

@@ -34,18 +34,63 @@ functions compiled once and called by name (:func:`c_entry`).
 
 Helpers that only other kernels call are compiled without numba's Python entry point
 (``jit(internal=True)``, :class:`CompiledOnly`); tests call them through :func:`python_callable`.
+
+numba's CPU target, when it is first set up, probes for BLAS by importing ``scipy.linalg`` (about a fifth of
+a fresh process's start-up); the kernel never calls BLAS, so that probe is answered without the import
+(:func:`_set_up_numba_without_blas_import`).
 """
 
 from __future__ import annotations
 
 import hashlib
+import importlib.abc
+import importlib.util
 import os
+import sys
+import threading
 from pathlib import Path
 
 import llvmlite.binding
 import numba
 from numba.core import types
 from numba.core.registry import CPUDispatcher
+
+
+def _set_up_numba_without_blas_import() -> None:
+    """Import ``numba.np.arraymath`` (which the CPU target imports when first set up) without ``scipy.linalg``.
+
+    At its import the module sets ``_HAVE_BLAS`` by importing ``scipy.linalg.cython_blas`` (0.2 to 0.3 s,
+    for ``np.cov`` and ``np.corrcoef`` only). Here that import is declined for the importing thread while
+    the module loads, and the flag is then set to what the probe finds when it succeeds: whether
+    ``scipy.linalg`` is installed, looked up without being imported. Every function that does use BLAS
+    (``np.dot``, ``np.linalg``, the BLAS branch of ``np.cov``) calls numba's own ``ensure_blas()`` when it
+    is compiled, which imports it then. Nothing is done when the module, or ``scipy.linalg``, is already
+    imported, or when numba no longer has the flag.
+    """
+    if "numba.np.arraymath" in sys.modules or "scipy.linalg" in sys.modules:
+        return
+    owner = threading.get_ident()
+
+    class _DeclineScipyLinalg(importlib.abc.MetaPathFinder):
+        def find_spec(self, name, path=None, target=None):
+            if threading.get_ident() == owner and (name == "scipy.linalg" or name.startswith("scipy.linalg.")):
+                raise ImportError(f"{name}: not imported while numba's CPU target is set up")
+            # any other module: not this finder's (None), the next finder looks
+
+    finder = _DeclineScipyLinalg()
+    sys.meta_path.insert(0, finder)
+    try:
+        from numba.np import arraymath
+    finally:
+        sys.meta_path.remove(finder)
+    if hasattr(arraymath, "_HAVE_BLAS"):
+        try:
+            arraymath._HAVE_BLAS = importlib.util.find_spec("scipy.linalg") is not None
+        except ImportError:  # no scipy at all
+            arraymath._HAVE_BLAS = False
+
+
+_set_up_numba_without_blas_import()
 
 # no_cfunc_wrapper: the C-callable wrapper numba builds for every function by default is never used (the
 # kernels are called from Python or from each other), and building it lengthens compilation by about 3 %
