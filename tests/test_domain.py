@@ -546,6 +546,7 @@ def test_find_intersection_matches_brute_force(soup, transform):
             expected = (i, found[0])
             break
     assert tuple(K.find_intersection(P, S)) == expected
+    assert tuple(K.find_intersection_pairwise(P, S)) == expected
 
 
 def test_find_intersection_large_loop():

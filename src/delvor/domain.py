@@ -388,7 +388,8 @@ def prepare_domain(loops) -> Domain:
             f"{int(offsets[k + 1]) - 1}) lie on one line"
         )
 
-    i, j = _k.find_intersection(points, segments)
+    find = _k.find_intersection_pairwise if len(segments) <= _k.PAIRWISE_MAX else _k.find_intersection
+    i, j = find(points, segments)
     if i >= 0:
         raise _intersection_error(points, segments, offsets, int(i), int(j))
 

@@ -141,6 +141,41 @@ def segment_relation(pts, seg, i, j):
     return REL_NONE, -1
 
 
+# Up to this many segments the pairwise test is the faster one (16 segments: 1.8 against 4.2 µs; 64: about
+# even), and the one to compile: 0.6 s against about 4.5 s for the grid of find_intersection.
+PAIRWISE_MAX = 64
+
+
+@jit
+def find_intersection_pairwise(pts, seg):
+    """:func:`find_intersection` by testing every pair whose bounding boxes meet, for few segments.
+
+    The same answer (the lexicographically lowest meeting pair, or ``(-1, -1)``) in ``O(m**2)`` box tests;
+    :data:`PAIRWISE_MAX` says where the grid becomes the faster one.
+    """
+    m = seg.shape[0]
+    for i in range(m):
+        ax = pts[seg[i, 0], 0]
+        ay = pts[seg[i, 0], 1]
+        bx = pts[seg[i, 1], 0]
+        by = pts[seg[i, 1], 1]
+        x0 = min(ax, bx)
+        x1 = max(ax, bx)
+        y0 = min(ay, by)
+        y1 = max(ay, by)
+        for j in range(i + 1, m):
+            cx = pts[seg[j, 0], 0]
+            cy = pts[seg[j, 0], 1]
+            dx = pts[seg[j, 1], 0]
+            dy = pts[seg[j, 1], 1]
+            if min(cx, dx) > x1 or max(cx, dx) < x0 or min(cy, dy) > y1 or max(cy, dy) < y0:
+                continue
+            rel, node = segment_relation(pts, seg, i, j)
+            if rel != REL_NONE:
+                return i, j
+    return -1, -1
+
+
 @jit(internal=True)
 def _cell(v, vmin, h, nmax):
     """Grid column (or row) of coordinate v: monotone non-decreasing in v, clipped to [0, nmax - 1]."""
@@ -199,7 +234,8 @@ def find_intersection(pts, seg):
     """The lexicographically lowest pair ``(i, j)``, ``i < j``, of segments that meet, or ``(-1, -1)``.
 
     Segments sharing one node index may meet only at that node (see :func:`segment_relation`); all
-    other pairs must be disjoint. Coordinates must be finite.
+    other pairs must be disjoint. Coordinates must be finite. For at most :data:`PAIRWISE_MAX` segments
+    :func:`find_intersection_pairwise` gives the same answer faster.
     """
     m = seg.shape[0]
     if m < 2:
