@@ -575,3 +575,20 @@ def test_find_duplicate_kernel():
     assert tuple(K.find_duplicate(Q)) == (-1, -1)
     Q[7777] = Q[123]
     assert tuple(K.find_duplicate(Q)) == (123, 7777)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.integers(-3, 3), st.integers(-3, 3)), min_size=0, max_size=70),
+       st.sampled_from([1.0, 2.0**-40, -(2.0**60)]))
+def test_find_duplicate_pairwise_and_hashed_agree_with_the_first_repeat(coords, scale):
+    """Both kernels give the lowest j whose node repeats an earlier one, and that earlier node (signed
+    zeros are one coordinate)."""
+    P = np.array(coords, dtype=np.float64).reshape(-1, 2) * scale
+    expected = (-1, -1)
+    for j in range(len(coords)):
+        earlier = [i for i in range(j) if coords[i] == coords[j]]
+        if earlier:
+            expected = (earlier[0], j)
+            break
+    assert tuple(K.find_duplicate(P)) == expected
+    assert tuple(K.find_duplicate_pairwise(P)) == expected

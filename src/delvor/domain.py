@@ -373,7 +373,7 @@ def prepare_domain(loops) -> Domain:
         _check_values(points, offsets, points.min(axis=0), points.max(axis=0))
     where = _Where(points, segments, offsets)
 
-    i, j = _k.find_duplicate(points)
+    i, j = (_k.find_duplicate_pairwise if len(points) <= _k.PAIRWISE_MAX else _k.find_duplicate)(points)
     if i >= 0:
         exc = DuplicateNodes(f"{where.node(i)} and {where.node(j)} coincide")
         exc.nodes = (int(i), int(j))

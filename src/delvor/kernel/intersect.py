@@ -141,8 +141,9 @@ def segment_relation(pts, seg, i, j):
     return REL_NONE, -1
 
 
-# Up to this many segments the pairwise test is the faster one (16 segments: 1.8 against 4.2 µs; 64: about
-# even), and the one to compile: 0.6 s against about 4.5 s for the grid of find_intersection.
+# Up to this many segments (or nodes) the pairwise tests are the faster ones (16 segments: 1.8 against
+# 4.2 µs; 64: about even), and the ones to compile: 0.6 s against about 4.5 s for the grid of
+# find_intersection.
 PAIRWISE_MAX = 64
 
 
@@ -170,8 +171,7 @@ def find_intersection_pairwise(pts, seg):
             dy = pts[seg[j, 1], 1]
             if min(cx, dx) > x1 or max(cx, dx) < x0 or min(cy, dy) > y1 or max(cy, dy) < y0:
                 continue
-            rel, node = segment_relation(pts, seg, i, j)
-            if rel != REL_NONE:
+            if segment_relation(pts, seg, i, j)[0] != REL_NONE:
                 return i, j
     return -1, -1
 
@@ -402,9 +402,24 @@ def find_intersection(pts, seg):
     return -1, -1
 
 
+@jit
+def find_duplicate_pairwise(pts):
+    """:func:`find_duplicate` by comparing every pair, for few nodes (:data:`PAIRWISE_MAX`): the same answer,
+    and 0.1 s to compile against about 1 s for the hash table."""
+    for j in range(pts.shape[0]):
+        for i in range(j):
+            if pts[i, 0] == pts[j, 0] and pts[i, 1] == pts[j, 1]:
+                return i, j
+    return -1, -1
+
+
 @jit(allocates=True)
 def find_duplicate(pts):
-    """The pair ``(i, j)``, ``i < j``, of nodes with equal coordinates and the lowest ``j``, or (-1, -1)."""
+    """The pair ``(i, j)``, ``i < j``, of nodes with equal coordinates and the lowest ``j``, or (-1, -1).
+
+    With the lowest ``j``, ``i`` is the one node before it at the same place (two would be a pair with a
+    lower ``j``). For at most :data:`PAIRWISE_MAX` nodes :func:`find_duplicate_pairwise` is faster.
+    """
     n = pts.shape[0]
     size = 16
     bits = 4
