@@ -12,6 +12,9 @@ Every run is a fresh ``python -c`` subprocess with ``NUMBA_CACHE_DIR`` set to a 
 - warm: the same in a new process once the directory holds the cache;
 - import: ``import delvor`` alone.
 
+The machine's speed is probed before and after (``bench_2d.machine_probe``: a fixed sort, in ms), as in the
+other benchmarks' tables, since a shared machine's speed changes in spells of minutes.
+
 Python's bytecode cache (``__pycache__``) is written and used as in a normal installation:
 ``PYTHONDONTWRITEBYTECODE``, where set, is removed from the children's environment. It is not emptied for
 the cold runs (compiling delvor's sources to bytecode takes about 0.1 s of the 30).
@@ -35,6 +38,10 @@ import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_2d import machine_probe
 
 CHILD = r"""
 import json, sys, time
@@ -88,6 +95,7 @@ def main() -> None:
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     env["NUMBA_CACHE_DIR"] = cache
     load0 = os.getloadavg()
+    probe0 = machine_probe()
     try:
         cold = []
         for _ in range(args.cold):
@@ -99,9 +107,11 @@ def main() -> None:
     finally:
         shutil.rmtree(cache, ignore_errors=True)
     load1 = os.getloadavg()
+    probe1 = machine_probe()
 
     print(f"delvor from {os.path.dirname(cold[0]['file'])}; Python {platform.python_version()}, "
-          f"{os.cpu_count()} CPUs, load average {load0[0]:.2f} at start, {load1[0]:.2f} at end\n")
+          f"{os.cpu_count()} CPUs, load average {load0[0]:.2f} at start, {load1[0]:.2f} at end; probe (the"
+          f" sort of bench_2d.machine_probe) {probe0 * 1e3:.1f} ms at start, {probe1 * 1e3:.1f} ms at end\n")
     print("| run | runs | wall median (s) | wall range (s) | CPU median (s) | in process: import / first call (s) | target |")
     print("|---|---:|---:|---:|---:|---:|---|")
     rows = [
