@@ -133,6 +133,8 @@ def test_mesh_python_script_uses_result_or_the_last_shape(tmp_path, capsys):
         (["mesh", "{step}", "--size", "1", "-o", "{tmp}/nodir/o.msh"], 1, "does not exist"),
         (["mesh", "{step}", "--size", "1", "-o", "{tmp}/o.msh", "--plot", "{tmp}/p.msh"], 2, "picture"),
         (["mesh", "{step}", "--size", "1", "--grading", "0.5", "-o", "{tmp}/o.msh"], 2, ">= 1"),
+        (["mesh", "{step}", "--size", "1", "--jobs", "-2", "-o", "{tmp}/o.msh"], 2, ">= 0"),
+        (["mesh", "{step}", "--size", "1", "-j", "two", "-o", "{tmp}/o.msh"], 2, "not a whole number"),
         (["mesh", "{step}", "--size", "1"], 2, "-o/--output"),
         (["mesh", "{step}", "--size", "1", "--bogus", "-o", "{tmp}/o.msh"], 2, "unrecognized"),
         (["mesh", "{tmp}/corrupt.step", "--size", "1", "-o", "{tmp}/o.msh"], 1, "corrupt.step"),
@@ -239,6 +241,38 @@ def test_python_m_delvor_runs_and_fails_in_one_line(tmp_path):
     assert bad.returncode == 1
     assert bad.stderr.strip().splitlines() == [f"delvor: error: no such file: {tmp_path / 'none.step'}"]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_jobs_mesh_the_faces_in_threads_and_give_the_serial_mesh(tmp_path, plate_step):
+    """``--jobs 2`` in this process and through ``python -m delvor``: a pool of two threads meshes the faces,
+    the command runs once, and the files hold the serial mesh, node for node."""
+    import concurrent.futures
+
+    import delvor
+    from delvor.cli import _face_executor
+
+    with _face_executor(2) as pool:
+        assert isinstance(pool, concurrent.futures.ThreadPoolExecutor) and pool._max_workers == 2
+    with _face_executor(1) as none:
+        assert none is None
+    _, brep = plate_step
+    serial, pooled, pooled_m = tmp_path / "serial.msh", tmp_path / "pooled.msh", tmp_path / "pooled_m.msh"
+    assert main(["mesh", str(brep), "-s", "2", "-o", str(serial), "-q"]) == 0
+    assert main(["mesh", str(brep), "-s", "2", "-o", str(pooled), "-q", "--jobs", "2"]) == 0
+    run = subprocess.run(
+        [sys.executable, "-m", "delvor", "mesh", str(brep), "-s", "2", "-o", str(pooled_m), "-j", "2"],
+        check=False,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.count("delvor mesh") == 1  # the command ran once, not again in a worker
+    a, b, c = delvor.read(serial), delvor.read(pooled), delvor.read(pooled_m)
+    for other in (b, c):
+        assert np.array_equal(a.points, other.points)
+        assert np.array_equal(a.triangles, other.triangles)
+        assert np.array_equal(a.face_ids, other.face_ids)
 
 
 def test_corrupt_step_in_a_real_process_prints_one_line_and_nothing_else(tmp_path):

@@ -1,4 +1,4 @@
-"""Meshing across processes: delvor.mesh(executor=...) gives the serial mesh bit for bit, errors and progress
+"""Meshing across processes (and threads): delvor.mesh(executor=...) gives the serial mesh bit for bit, errors and progress
 come back from the workers, delvor.mesh_many meshes variants on the workers, and a size far too small fails
 at once."""
 
@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import multiprocessing
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -69,6 +69,15 @@ def test_process_pool_gives_the_serial_mesh(part, pool):
     parallel.check(watertight=False)
     assert parallel.info["executor"] == "ProcessPoolExecutor" and serial.info["executor"] is None
     assert len(serial.face_meshes) == n_planar(part) and serial.n_triangles > 500
+
+
+def test_thread_pool_gives_the_serial_mesh(part):
+    """Threads (what ``delvor mesh --jobs`` uses): the kernels release the GIL, the tasks share nothing."""
+    serial = delvor.mesh(part, 0.5)
+    with ThreadPoolExecutor(3) as threads:
+        parallel = delvor.mesh(part, 0.5, executor=threads)
+    assert_same(serial, parallel)
+    assert parallel.info["executor"] == "ThreadPoolExecutor"
 
 
 def test_a_worker_error_comes_back_as_the_same_error(part, pool):

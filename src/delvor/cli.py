@@ -4,6 +4,7 @@
 
     delvor mesh INPUT --size S [--min-size H] [--grading G] [--curvature DEG] [--faces planar|0,3,5]
                       -o OUTPUT [-o OUTPUT ...] [--plot PNG] [--histogram PNG] [--msh-version 4.1|2.2]
+                      [--jobs N]
     delvor demo [--size S]          # a built-in bracket -> demo.msh, demo.vtu, demo.png in the current folder
     delvor info FILE                # quality report of any mesh file meshio reads
 
@@ -73,6 +74,16 @@ def _curvature(text: str):
     if text.lower() in ("off", "none", "0"):
         return None
     return _positive(text)
+
+
+def _jobs(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0 (got {text})")
+    return n
 
 
 def _faces(text: str):
@@ -192,7 +203,30 @@ def _native_output():
 
 
 # --------------------------------------------------------------------------------------------------------
-# progress over faces
+# worker processes and progress over faces
+
+
+def _usable_cpus() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on this platform
+        return os.cpu_count() or 1
+
+
+@contextlib.contextmanager
+def _face_executor(jobs: int):
+    """None for one job (the faces are meshed one after the other), else a pool of ``jobs`` threads (0: one
+    per usable CPU). The compiled kernels release the GIL, so threads mesh faces side by side without the
+    start-up of worker processes, which import delvor and load its kernels first (about 2 s here, more
+    than meshing a whole part of 300k triangles takes)."""
+    n = _usable_cpus() if jobs == 0 else jobs
+    if n <= 1:
+        yield None
+        return
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(n, thread_name_prefix="delvor-face") as pool:
+        yield pool
 
 
 @contextlib.contextmanager
@@ -356,8 +390,8 @@ def _cmd_mesh(args) -> int:
         options["curvature"] = args.curvature
     options["faces"] = args.faces
     t0 = time.perf_counter()
-    with _face_progress(args.progress) as progress:
-        sm = delvor.mesh(shape, args.size, progress=progress, **options)
+    with _face_executor(args.jobs) as executor, _face_progress(args.progress) as progress:
+        sm = delvor.mesh(shape, args.size, progress=progress, executor=executor, **options)
     elapsed = time.perf_counter() - t0
     notes = _write_all(sm, paths, args.plot, args.msh_version, args.histogram)
     if not args.quiet:
@@ -502,6 +536,14 @@ def _parser() -> argparse.ArgumentParser:
         action=argparse.BooleanOptionalAction,
         default=None,
         help="progress bar over faces (default: when stderr is a terminal)",
+    )
+    m.add_argument(
+        "--jobs",
+        "-j",
+        type=_jobs,
+        default=1,
+        metavar="N",
+        help="mesh the faces in N threads (default 1; 0: one per CPU); the mesh is the same",
     )
     m.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
     m.set_defaults(func=_cmd_mesh)
