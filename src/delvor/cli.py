@@ -203,7 +203,7 @@ def _native_output():
 
 
 # --------------------------------------------------------------------------------------------------------
-# worker processes and progress over faces
+# worker threads and progress over faces
 
 
 def _usable_cpus() -> int:
@@ -217,8 +217,8 @@ def _usable_cpus() -> int:
 def _face_executor(jobs: int):
     """None for one job (the faces are meshed one after the other), else a pool of ``jobs`` threads (0: one
     per usable CPU). The compiled kernels release the GIL, so threads mesh faces side by side without the
-    start-up of worker processes, which import delvor and load its kernels first (about 2 s here, more
-    than meshing a whole part of 300k triangles takes)."""
+    start-up of worker processes, which import delvor and load its kernels first (about 2 s here, longer
+    than meshing a whole part of 280k triangles takes)."""
     n = _usable_cpus() if jobs == 0 else jobs
     if n <= 1:
         yield None
