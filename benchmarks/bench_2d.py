@@ -324,6 +324,16 @@ def machine_probe(repeat: int = 5) -> float:
     return float(np.median(times))
 
 
+#: the report line that explains the probe column (both benchmarks' tables have one)
+PROBE_NOTE = ("- probe: the worker's time to sort a fixed array of 2^20 doubles just before its timed calls (the same "
+              "work in every row: rows with a higher probe ran while the machine was slower)")
+
+
+def probe_cell(r: dict) -> str:
+    """The probe column of a result row, in ms."""
+    return fmt(None if r.get("probe_s") is None else 1e3 * r["probe_s"], ".1f")
+
+
 def worker(mesher: str, case_path: str, out_path: str, repeat: int, baseline: bool) -> None:
     case = json.loads(Path(case_path).read_text())
     res: dict = dict(mesher=mesher, case=case["name"])
@@ -614,8 +624,7 @@ def report(args, argv, cases, rows, base) -> str:
         "but no meshing (" + ", ".join(f"{m} {fmt(None if b is None else b / 2**20, '.0f')} MiB" for m, b in base.items()) + ")",
         "- gamma = 2 r_in / R (1 for an equilateral triangle); band: fraction of edges whose length over the "
         "target size is in [1/sqrt2, sqrt2] (size null: boundary spacing interpolated by inverse squared distance)",
-        "- probe: the worker's time to sort a fixed array of 2^20 doubles just before its timed calls (the same "
-        "work in every row: rows with a higher probe ran while the machine was slower)",
+        PROBE_NOTE,
         "",
         "## cases",
         "",
@@ -659,7 +668,7 @@ def report(args, argv, cases, rows, base) -> str:
             f"| {case['name']} | {m} | {1e3 * t:.1f} | {r['n_tri']:,} | {1e9 * t / max(r['n_tri'], 1):.0f} | "
             f"{fmt(ref and t / ref, '.2f')} | {r['gamma_mean']:.4f} | {r['gamma_p05']:.4f} | {r['min_angle']:.2f} | "
             f"{100 * r['in_band']:.1f} % | {fmt(None if r.get('mem') is None else r['mem'] / 2**20, '.1f')} | {r['boundary']} | "
-            f"{'; '.join(notes)} | {fmt(None if r.get('probe_s') is None else 1e3 * r['probe_s'], '.1f')} |"
+            f"{'; '.join(notes)} | {probe_cell(r)} |"
         )
     out.append("")
     return "\n".join(out)

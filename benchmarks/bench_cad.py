@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_2d import load_note, machine, machine_probe, maxrss_bytes, source_state
+from bench_2d import PROBE_NOTE, fmt, load_note, machine, machine_probe, maxrss_bytes, probe_cell, source_state
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
@@ -345,10 +345,6 @@ def _loadavg() -> str:
         return "n/a"
 
 
-def fmt(x, spec, missing="–"):
-    return missing if x is None else format(x, spec)
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=3, help="timed calls per mesher and case (median reported)")
@@ -421,8 +417,7 @@ def report(args, argv, meshers, rows) -> str:
         f"- load average (1/5/15 min) at start {args.load[0]}, at end {args.load[1]} "
         f"({load_note(args.load)}); the 1-minute load "
         "when each worker started is in the last column",
-        "- probe: the worker's time to sort a fixed array of 2^20 doubles just before its timed calls (the same "
-        "work in every row: rows with a higher probe ran while the machine was slower)",
+        PROBE_NOTE,
         f"- time: one fresh process per mesher and case, the part built (or read) before timing; median of "
         f"{args.repeat} calls. delvor: wall time of `delvor.mesh(part, size)`, after a first call reported apart "
         "(numba compilation or cache load). Gmsh: `generate(2)` alone, Frontal-Delaunay, one thread, "
@@ -481,7 +476,7 @@ def report(args, argv, meshers, rows) -> str:
                 f"| {case['name']} | {m} | {1e3 * t:.0f} | {fmt(r.get('first_s'), '.2f')} | {r['n_tri']:,} | "
                 f"{1e6 * t / max(r['n_tri'], 1):.1f} | {ratio} | {r['gamma_mean']:.4f} | {r['gamma_p05']:.4f} | "
                 f"{r['min_angle']:.2f} | {len(r['meshed_faces'])} | {100 * r['area_err']:+.3f} % | {'; '.join(notes)} | {load1} | "
-                f"{fmt(None if r.get('probe_s') is None else 1e3 * r['probe_s'], '.1f')} |"
+                f"{probe_cell(r)} |"
             )
     out += [
         "",

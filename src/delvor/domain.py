@@ -373,7 +373,9 @@ def prepare_domain(loops) -> Domain:
         _check_values(points, offsets, points.min(axis=0), points.max(axis=0))
     where = _Where(points, segments, offsets)
 
-    i, j = (_k.find_duplicate_pairwise if len(points) <= _k.PAIRWISE_MAX else _k.find_duplicate)(points)
+    # few nodes / segments: the pairwise checks (faster there, and far cheaper to compile)
+    small = n <= _k.PAIRWISE_MAX
+    i, j = (_k.find_duplicate_pairwise if small else _k.find_duplicate)(points)
     if i >= 0:
         exc = DuplicateNodes(f"{where.node(i)} and {where.node(j)} coincide")
         exc.nodes = (int(i), int(j))
@@ -388,8 +390,7 @@ def prepare_domain(loops) -> Domain:
             f"{int(offsets[k + 1]) - 1}) lie on one line"
         )
 
-    find = _k.find_intersection_pairwise if len(segments) <= _k.PAIRWISE_MAX else _k.find_intersection
-    i, j = find(points, segments)
+    i, j = (_k.find_intersection_pairwise if small else _k.find_intersection)(points, segments)
     if i >= 0:
         raise _intersection_error(points, segments, offsets, int(i), int(j))
 

@@ -266,8 +266,9 @@ def mesh(
         before any edge is sampled.
     executor : concurrent.futures.Executor, optional
         Mesh the faces in parallel: a ``ThreadPoolExecutor`` (the kernels release the GIL; no worker
-        start-up), a ``ProcessPoolExecutor``, ``dask.distributed.Client.get_executor()``, ... The edges are sampled once here; each face goes out as plain arrays (never an OCP shape) and
-        the result is the serial one, bit for bit. A face's error comes back as the same
+        start-up), a ``ProcessPoolExecutor``, ``dask.distributed.Client.get_executor()``, ... The edges
+        are sampled once here; each face goes out as plain arrays (never an OCP shape) and the result is
+        the serial one, bit for bit. A face's error comes back as the same
         :class:`delvor.MeshError` subclass, naming the face. None (default): one face after the other.
     progress : callable, optional
         ``progress(done, total)``, called in the calling thread with ``total`` the number of planar faces:
