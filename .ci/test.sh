@@ -20,6 +20,8 @@ echo "== build123d environment: the whole suite"
 "$PY" -m venv .venv-build123d
 .venv-build123d/bin/python -m pip install -q --upgrade pip 2>/dev/null
 quiet .venv-build123d/bin/python -m pip install -q -e '.[test,io,viz,cli,build123d,examples,parallel]' bd_warehouse || status=1
+# the kernels compiled into numba's cache first, in one process per CPU (the tests then load them)
+.venv-build123d/bin/delvor compile || status=1
 .venv-build123d/bin/python -m pytest -q -p no:cacheprovider tests || status=1
 
 if [ -f .ci/cad_env.sh ]; then

@@ -10,7 +10,10 @@ Every run is a fresh ``python -c`` subprocess with ``NUMBA_CACHE_DIR`` set to a 
 - cold: ``import delvor`` and ``delvor.triangulate(square, size=0.1)`` with the directory empty (with
   ``--cold N`` > 1 the directory is emptied before each run);
 - warm: the same in a new process once the directory holds the cache;
-- import: ``import delvor`` alone.
+- import: ``import delvor`` alone;
+- ahead: with the directory empty, ``delvor.precompile.compile_kernels(0)`` (what ``delvor compile`` runs:
+  every kernel signature the mesher uses, 2D and, with OCP installed, CAD, in one process per CPU), then
+  the square; the first call's column is the square alone.
 
 The machine's speed is probed before and after (``bench_2d.machine_probe``: a fixed sort, in ms), as in the
 other benchmarks' tables, since a shared machine's speed changes in spells of minutes.
@@ -48,7 +51,13 @@ import json, sys, time
 t0 = time.perf_counter()
 import delvor
 t1 = time.perf_counter()
-if sys.argv[1] == "mesh":
+ahead = {}
+if sys.argv[1] == "ahead":
+    from delvor.precompile import compile_kernels
+    report = compile_kernels(0)
+    ahead = dict(processes=report.processes, compiled=report.compiled, seconds=report.seconds)
+    t1 = time.perf_counter()
+if sys.argv[1] in ("mesh", "ahead"):
     m = delvor.triangulate([[(0, 0), (1, 0), (1, 1), (0, 1)]], size=0.1)
     n_tri = len(m.triangles)
 else:
@@ -57,7 +66,7 @@ t2 = time.perf_counter()
 from delvor._diagnostics import kernel_dispatchers
 kernels = kernel_dispatchers()
 print(json.dumps(dict(file=delvor.__file__, numba="numba" in sys.modules, t_import=t1 - t0,
-                      t_call=t2 - t1, triangles=n_tri, kernels=kernels)))
+                      t_call=t2 - t1, triangles=n_tri, kernels=kernels, ahead=ahead)))
 """
 
 
@@ -86,7 +95,8 @@ def spread(values, digits=2):
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=7, help="warm and import-only runs (median reported)")
-    ap.add_argument("--cold", type=int, default=1, help="runs from an empty cache (each about 40 s)")
+    ap.add_argument("--cold", type=int, default=1, help="runs from an empty cache (each about 30 s)")
+    ap.add_argument("--ahead", type=int, default=1, help="runs of delvor compile from an empty cache, then the square")
     args = ap.parse_args()
 
     cache = tempfile.mkdtemp(prefix="delvor-numba-cache-")
@@ -104,6 +114,11 @@ def main() -> None:
             cold.append(run("mesh", env))
         warm = [run("mesh", env) for _ in range(args.repeat)]
         imp = [run("import", env) for _ in range(args.repeat)]
+        ahead = []
+        for _ in range(args.ahead):
+            shutil.rmtree(cache)
+            os.mkdir(cache)
+            ahead.append(run("ahead", env))
     finally:
         shutil.rmtree(cache, ignore_errors=True)
     load1 = os.getloadavg()
@@ -119,12 +134,18 @@ def main() -> None:
         ("warm: import + mesh", warm, "< 1.5 s"),
         ("import delvor only", imp, ""),
     ]
+    if ahead:
+        a = ahead[0]["ahead"]
+        rows.append((f"ahead: delvor compile ({a['compiled']} signatures, {a['processes']} processes) + import + mesh, "
+                     "empty cache", ahead, ""))
     for label, runs, target in rows:
         w = [r["wall"] for r in runs]
         c = [r["cpu"] for r in runs]
         ti = [r["t_import"] for r in runs]
         tc = [r["t_call"] for r in runs]
         split = f"{fmt(ti)} / {fmt(tc)}" if label != "import delvor only" else f"{fmt(ti)} / -"
+        if label.startswith("ahead"):
+            split = f"compile {fmt([r['ahead']['seconds'] for r in runs])} / {fmt(tc)}"
         print(f"| {label} | {len(runs)} | {fmt(w)} | {spread(w)} | {fmt(c)} | {split} | {target} |")
 
     compiled = cold[0]["kernels"]

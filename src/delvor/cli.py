@@ -7,6 +7,7 @@
                       [--jobs N]
     delvor demo [--size S]          # a built-in bracket -> demo.msh, demo.vtu, demo.png in the current folder
     delvor info FILE                # quality report of any mesh file meshio reads
+    delvor compile [--jobs N]       # compile the kernels into numba's cache ahead of first use
 
 ``INPUT`` is a STEP / BREP file or a Python file that builds a build123d or CadQuery object: the script's
 variable ``result`` if it has one, else its last global that is a shape (a Part, Solid, Compound, Sketch,
@@ -426,6 +427,7 @@ def _cmd_demo(args) -> int:
     plot = None if args.no_plot else "demo.png"
     t0 = time.perf_counter()
     part = demo_part()
+    _compile_first()
     with _face_progress(args.progress) as progress:
         sm = delvor.mesh(part, args.size, progress=progress)
     elapsed = time.perf_counter() - t0
@@ -433,6 +435,34 @@ def _cmd_demo(args) -> int:
     extra = [("part", "bracket 80 x 50 x 40 mm, 5 holes, 2 slots"), ("size", f"{args.size:g} mm")]
     extra += _surface_rows(sm) + [("time", f"{elapsed:.2f} s")]
     print(quality_table(sm, title="delvor demo", extra=extra, after=[("wrote", ", ".join(notes))]))
+    return 0
+
+
+def _compile_first() -> None:
+    """On a first run, the kernels compiled into numba's cache in one process per CPU (see ``delvor
+    compile``) before the demo meshes: sooner than compiling them one after the other as it goes."""
+    from .precompile import compile_kernels
+
+    r = compile_kernels(0)
+    if r.compiled:
+        print(f"delvor demo: first run: {r.compiled} kernel signatures compiled into numba's cache in "
+              f"{r.processes} process{'es' if r.processes != 1 else ''}, {r.seconds:.1f} s", file=sys.stderr)
+
+
+def _cmd_compile(args) -> int:
+    from .precompile import compile_kernels
+
+    r = compile_kernels(args.jobs)
+    if r.compiled:
+        done = (f"{r.compiled} compiled in {r.processes} process{'es' if r.processes != 1 else ''}, "
+                f"{r.signatures - r.compiled} in numba's cache already")
+    else:
+        done = "all in numba's cache already"
+    print(f"delvor compile: {r.kernels} kernels, {r.signatures} signatures: {done} ({r.seconds:.1f} s)")
+    if r.skipped:
+        print(f"  {len(r.skipped)} kernels of the CAD layer skipped: OCP is not installed")
+    for note in r.notes:
+        print(f"  {note}")
     return 0
 
 
@@ -553,6 +583,17 @@ def _parser() -> argparse.ArgumentParser:
     d.add_argument("--no-plot", action="store_true", help="do not render demo.png")
     d.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None, help=argparse.SUPPRESS)
     d.set_defaults(func=_cmd_demo)
+
+    c = sub.add_parser("compile", help="compile the kernels into numba's cache now, in N processes")
+    c.add_argument(
+        "--jobs",
+        "-j",
+        type=_jobs,
+        default=0,
+        metavar="N",
+        help="processes, this one included (default 0: one per CPU)",
+    )
+    c.set_defaults(func=_cmd_compile)
 
     i = sub.add_parser("info", help="quality report of any mesh file meshio reads")
     i.add_argument("file", metavar="FILE")

@@ -39,7 +39,9 @@ class SizeField:
 
     def at(self, xy: np.ndarray) -> np.ndarray:
         """Size at points (n, 2) (explicit fields only)."""
-        xy = np.ascontiguousarray(xy, dtype=np.float64).reshape(-1, 2)
+        # writable as well as contiguous: numba types a read-only array apart and would compile the
+        # kernel a second time for one (a Mesh2D's arrays are read-only)
+        xy = np.require(np.asarray(xy, dtype=np.float64).reshape(-1, 2), requirements=["C", "W"])
         if self.G.shape == (1, 1):  # a uniform size: nothing to interpolate (and no kernel to compile)
             out = np.empty(len(xy))
             out.fill(self.G[0, 0])

@@ -35,10 +35,13 @@ class Workspace:
         self.BH = np.zeros(0, dtype=np.float64)
 
     def set_background(self, T: np.ndarray, N: np.ndarray, H: np.ndarray) -> None:
-        """The background mesh for eq. (6): compact elements and NEXT over the current node ids."""
-        self.BT = np.ascontiguousarray(T, dtype=np.int64)
-        self.BN = np.ascontiguousarray(N, dtype=np.int64)
-        self.BH = np.ascontiguousarray(H, dtype=np.float64)
+        """The background mesh for eq. (6): compact elements and NEXT over the current node ids.
+
+        Copied when read-only (a Mesh2D's arrays are): numba types a read-only array apart, and the
+        refinement kernel would be compiled a second time for it."""
+        self.BT = np.require(T, np.int64, ["C", "W"])
+        self.BN = np.require(N, np.int64, ["C", "W"])
+        self.BH = np.require(H, np.float64, ["C", "W"])
         self.BGT[:] = -1
         self.BGT[self.BT.ravel()] = np.repeat(np.arange(len(self.BT)), 3)
 
