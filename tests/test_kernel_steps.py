@@ -180,12 +180,53 @@ def test_refinement_ends_when_no_element_is_picked():
         seed_queue(ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]))
         status = refine(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, ws.MARK, ws.BLK, ws.CA, ws.CB, ws.CO, ws.CC,
                         ws.FREE, ws.NEWT, ws.cnt, ws.Q, ws.INQ, ws.qs, G, np.zeros(4), ws.BT, ws.BN, ws.BH,
-                        ws.BGT, params, ws.RS)
+                        ws.BGT, ws.BAD, params, ws.RS)
         assert status == topo.OK
         inserted.append(int(ws.RS[1]))
     assert inserted[0] <= 0.03 * m.n_triangles, inserted
     assert inserted[1] == 0 and ws.cnt[0] == n + inserted[0]
     assert ws.RS[0] == live  # every element took the location test once, and none was picked
+
+
+def _workspace_of(m, spare):
+    n, k = m.n_points, m.n_triangles
+    ws = Workspace(n, n + spare)
+    ws.P[:n] = m.points
+    ws.T[:k] = m.triangles
+    ws.N[:k] = m.neighbors
+    ws.C[:k] = (m.neighbors < 0).astype(np.uint8)
+    ws.cnt[0], ws.cnt[1], ws.cnt[4] = n, k, k
+    ws.VT[m.triangles.ravel()] = np.repeat(np.arange(k), 3)
+    return ws
+
+
+@pytest.mark.parametrize("size", [0.3, 0.08, 0.03])
+def test_the_repair_sweep_starts_from_every_badly_shaped_element(size):
+    """The shape repair is seeded from the elements the first sweep flagged: the same elements, in the same
+    order, as a scan of every live element for a smallest angle below the limit."""
+    from delvor.kernel.refine import min_angle_sin2, refine, seed_bad_shapes, seed_queue
+
+    a = np.linspace(0, 2 * np.pi, 23, endpoint=False)
+    outer = np.c_[np.cos(a) * (1 + 0.3 * np.sin(5 * a)), np.sin(a) * (1 + 0.3 * np.sin(5 * a))]
+    hole = 0.2 * np.c_[np.cos(a[::-3]), np.sin(a[::-3])]
+    m = delvor.triangulate([outer, hole], size, refine=False)
+    ws = _workspace_of(m, 200_000)
+    ws.H[: m.n_points] = size
+    sin2 = np.sin(np.radians(30.0)) ** 2
+    params = np.array([1.0, sin2, 5, 10**6, 10**6, 2**-0.5, 2, 0.5, 0.0])
+    seed_queue(ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]))
+    status = refine(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, ws.MARK, ws.BLK, ws.CA, ws.CB, ws.CO, ws.CC, ws.FREE,
+                    ws.NEWT, ws.cnt, ws.Q, ws.INQ, ws.qs, np.array([[size]]), np.zeros(4), ws.BT, ws.BN, ws.BH,
+                    ws.BGT, ws.BAD, params, ws.RS)
+    assert status == topo.OK and ws.qs[2] == 0
+    angle = python_callable(min_angle_sin2)
+    high = int(ws.cnt[1])
+    P, T = ws.P, ws.T
+    bad = [t for t in range(high) if T[t, 0] >= 0 and angle(*P[T[t, 0]], *P[T[t, 1]], *P[T[t, 2]]) < sin2]
+    assert bad, "the first sweep left no badly shaped element: the check would be empty"
+    seed_bad_shapes(ws.P, ws.T, ws.Q, ws.INQ, ws.qs, high, sin2, ws.BAD)
+    assert ws.Q[: ws.qs[2]].tolist() == bad
+    assert not ws.BAD.any()  # the flags are cleared for the next sweep
 
 
 def test_relaxation_factor_zero_leaves_nodes_where_refinement_put_them():
@@ -261,7 +302,6 @@ def test_hilbert_keys_four_levels_at_a_time_follow_the_level_by_level_rule():
     """The kernel's table-driven Hilbert index equals the rule applied one level at a time, on random cells,
     the grid's corners and edges, and the cells where each level's quadrant changes; and it is a Hilbert
     curve: consecutive indices are neighbouring cells."""
-    from delvor.kernel._jit import python_callable
     from delvor.kernel.locate import _hilbert_d, _hilbert_d16
 
     d16 = python_callable(_hilbert_d16)

@@ -43,7 +43,7 @@ print(json.dumps({"first": vars(report), "again": vars(again), "before": before,
 
 
 def _run(code: str, env: dict) -> dict:
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=1800, env=env)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=1800, env=env, check=False)
     assert proc.returncode == 0, proc.stderr[-3000:]
     return json.loads(proc.stdout.strip().splitlines()[-1])
 

@@ -390,6 +390,7 @@ def _cmd_mesh(args) -> int:
     if args.curvature is not _KEEP:
         options["curvature"] = args.curvature
     options["faces"] = args.faces
+    _compile_first("mesh", args.quiet)
     t0 = time.perf_counter()
     with _face_executor(args.jobs) as executor, _face_progress(args.progress) as progress:
         sm = delvor.mesh(shape, args.size, progress=progress, executor=executor, **options)
@@ -425,9 +426,9 @@ def _cmd_demo(args) -> int:
 
     paths = [Path("demo.msh"), Path("demo.vtu")]
     plot = None if args.no_plot else "demo.png"
-    t0 = time.perf_counter()
     part = demo_part()
-    _compile_first()
+    _compile_first("demo")
+    t0 = time.perf_counter()
     with _face_progress(args.progress) as progress:
         sm = delvor.mesh(part, args.size, progress=progress)
     elapsed = time.perf_counter() - t0
@@ -438,14 +439,15 @@ def _cmd_demo(args) -> int:
     return 0
 
 
-def _compile_first() -> None:
-    """On a first run, the kernels compiled into numba's cache in one process per CPU (see ``delvor
-    compile``) before the demo meshes: sooner than compiling them one after the other as it goes."""
+def _compile_first(command: str, quiet: bool = False) -> None:
+    """On a first run, the kernels compiled into numba's cache in one process per CPU (``delvor compile``)
+    before meshing: sooner than compiling them one after the other as the mesh needs them, and every later
+    run only loads them. With the cache complete this only looks them up (no process is started)."""
     from .precompile import compile_kernels
 
     r = compile_kernels(0)
-    if r.compiled:
-        print(f"delvor demo: first run: {r.compiled} kernel signatures compiled into numba's cache in "
+    if r.compiled and not quiet:
+        print(f"delvor {command}: first run: {r.compiled} kernel signatures compiled into numba's cache in "
               f"{r.processes} process{'es' if r.processes != 1 else ''}, {r.seconds:.1f} s", file=sys.stderr)
 
 

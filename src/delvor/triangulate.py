@@ -257,7 +257,7 @@ def triangulate(
         for repair in (0.0, 1.0):
             params[8] = repair
             if repair:
-                K.seed_bad_shapes(ws.P, ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]), sin2_min)
+                K.seed_bad_shapes(ws.P, ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]), sin2_min, ws.BAD)
             _run_refine(ws, field, params, max_points, node_bound)
         # the nodes and elements in space-filling-curve order, for the sweeps that follow
         K.spatial_renumber(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, nb + 4, int(ws.cnt[0]), int(ws.cnt[1]), ws.cnt)
@@ -343,7 +343,7 @@ def _run_refine(ws: Workspace, field, params: np.ndarray, max_points: int, node_
     while True:
         status = _kernel().refine(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, ws.MARK, ws.BLK, ws.CA, ws.CB, ws.CO, ws.CC,
                          ws.FREE, ws.NEWT, ws.cnt, ws.Q, ws.INQ, ws.qs, field.G, field.GP, ws.BT, ws.BN, ws.BH,
-                         ws.BGT, params, ws.RS)
+                         ws.BGT, ws.BAD, params, ws.RS)
         if status == st.FULL_POINTS:
             ws.grow_points()
         elif status == st.FULL_TRIANGLES:

@@ -194,12 +194,19 @@ def seed_queue(T, Q, INQ, qs, high):
 
 
 @jit
-def seed_bad_shapes(P, T, Q, INQ, qs, high, sin2_min):
+def seed_bad_shapes(P, T, Q, INQ, qs, high, sin2_min, BAD):
     """Put in the ring, in element-number order, the live elements whose smallest angle is below the
     limit: the start of the shape-repair sweep. The elements that are only too large were all tested by
-    the sweep before, which ended with an empty ring; those that a repair regenerates come in as new."""
+    the sweep before, which ended with an empty ring; those that a repair regenerates come in as new.
+
+    Only the slots the sweep flagged in ``BAD`` are measured (and their flags cleared): the sweep tested
+    every element in the form it ends with (each new element joins the ring) and flagged each one with a
+    bad shape, so an element not flagged has a good one."""
     _clear_ring(INQ, qs)
     for t in range(high):
+        if BAD[t] == 0:
+            continue
+        BAD[t] = 0
         a = T[t, 0]
         if a < 0:
             continue
@@ -317,8 +324,11 @@ def try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, I
 
 @jit
 def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ, qs, G, GP, BT, BN, BH, BGT,
-           params, RS):
+           BAD, params, RS):
     """Refine until the ring of untested elements is empty. Returns a status code.
+
+    Every tested element whose smallest angle is below the limit gets ``BAD[t] = 1`` (read by
+    ``seed_bad_shapes``).
 
     ``params``: [size_ratio, sin^2(min_angle), rho_min, max_points, walk_limit, spacing_factor,
     placement, shape_spacing_factor]. The spacing factor is 1/sqrt(2) for the paper's eq. (8).
@@ -365,6 +375,8 @@ def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ
         bad_shape = min_angle_sin2(ax, ay, bx, by, cx, cy) < sin2_min
         if not (too_big or bad_shape):
             continue
+        if bad_shape:
+            BAD[t] = 1
         if cnt[CNT_POINTS] >= max_points:
             return MAX_POINTS
         n_trials = 1

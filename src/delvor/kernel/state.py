@@ -24,6 +24,7 @@ class Workspace:
         self.cnt = np.zeros(CNT_SIZE, dtype=np.int64)
         self.Q = np.zeros(cap_tri + 1, dtype=np.int64)
         self.INQ = np.zeros(cap_tri, dtype=np.uint8)
+        self.BAD = np.zeros(cap_tri, dtype=np.uint8)  # elements the sweep found with a bad shape
         self.qs = np.zeros(3, dtype=np.int64)
         self.RS = np.zeros(RS_SIZE, dtype=np.int64)
         self.STK = np.zeros(cap_tri + 8, dtype=np.int64)
@@ -78,6 +79,7 @@ class Workspace:
         self.Q = Q
         self.qs[:] = (0, count, count)
         self.INQ = _grow(self.INQ, new)
+        self.BAD = _grow(self.BAD, new)
 
     def live_triangles(self) -> np.ndarray:
         """Indices of the live triangle slots."""
