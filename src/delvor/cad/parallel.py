@@ -431,7 +431,9 @@ def mesh_many(
         A :class:`concurrent.futures.Executor`, or None to run the variants one after the other here. A
         ``ProcessPoolExecutor`` should start its workers with ``forkserver`` or ``spawn``
         (``mp_context=multiprocessing.get_context("forkserver")``): OCCT's boolean operations can hang in a
-        forked worker once the parent process has run one (a RuntimeWarning says so).
+        forked worker once the parent process has run one (a RuntimeWarning says so). With numba's cache
+        empty, each worker process compiles the kernels itself: ``delvor compile`` (or
+        :func:`delvor.precompile.compile_kernels`) beforehand fills the cache for all of them at once.
     write
         A file name pattern, e.g. ``"pattern_{i}.msh"`` (``{i}``: the variant's index; ``{name}``: a
         parameter of a dict parameter set): each worker writes its mesh there (a relative name is taken
