@@ -10,11 +10,13 @@ calling process, and every later one, loads it. ``delvor compile`` (or :func:`co
 once after an installation; afterwards every first call of a process only loads its kernels.
 
 The list is recorded from real calls (:func:`workloads`: the 2D mesher on small and large domains, every
-kind of size, segment recovery, adaptive refinement, and a CAD model when OCP is installed) by
-``python -m delvor.precompile --record``, in a process with an empty cache so that each kernel's
-compilation time is measured too (it balances the processes' shares). A test runs the same calls and
-compares, so the list cannot drift from the code. A kernel that a call needs and the list misses is
-simply compiled at that call, as without this module.
+kind of size, segment recovery, adaptive refinement, and CAD models when OCP is installed) by
+``python -m delvor.precompile --record`` (:func:`record`): once with an empty cache, which times each
+kernel's compilation (the times balance the processes' shares), and once more with that cache, which
+gives the signatures called from Python. A test runs the same calls and compares, so the list cannot
+drift from the code; a kernel that a call needs and the list misses would simply be compiled at that
+call, as without this module. Signatures already in the cache are looked up in numba's index and not
+compiled again, so with a complete cache :func:`compile_kernels` starts no process.
 """
 
 from __future__ import annotations
