@@ -555,6 +555,11 @@ def main(argv=None) -> int:
     load_start = _loadavg()
     args.source = source_state()
     tmp = Path(tempfile.mkdtemp(prefix="delvor-bench-"))
+    if "delvor" in meshers:
+        # every kernel into numba's cache first: with the cache empty, the baseline's warm-up call and the
+        # first worker of each kind of domain would compile, and their peak memory be the compilation's
+        subprocess.run([sys.executable, "-c", "from delvor.precompile import compile_kernels; compile_kernels(0)"],
+                       check=True, timeout=args.timeout)
     # baselines: the same imports and preparation on a tiny case, no timed meshing
     tiny = dict(name="tiny", loops=[[[0, 0], [1, 0], [1, 1], [0, 1]]], size=0.5)
     (tmp / "tiny.json").write_text(json.dumps(tiny))
