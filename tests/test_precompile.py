@@ -145,3 +145,23 @@ def test_compile_command_reports_what_it_did(monkeypatch, capsys):
 def test_compile_command_rejects_a_bad_job_count(value, capsys):
     assert cli.main(["compile", "--jobs", value]) == 2
     assert "--jobs" in capsys.readouterr().err
+
+
+def test_a_signature_this_numba_cannot_read_is_left_to_its_first_call(monkeypatch):
+    odd = dict(CHEAP)
+    odd["delvor.kernel.topology:find_edge"] = {"seconds": 0.1, "signatures": ["(NoSuchType, int64)"]}
+    monkeypatch.setattr(delvor._signatures, "SIGNATURES", odd)
+    report = precompile.compile_kernels(1)
+    assert report.kernels == 3 and report.compiled >= 1
+    assert len(report.notes) == 1 and report.notes[0].startswith("delvor.kernel.topology:find_edge: not compiled")
+
+
+def test_the_commands_mesh_even_when_compiling_ahead_fails(monkeypatch, capsys):
+    def broken(jobs=0):
+        raise OSError("no room left for the cache")
+
+    monkeypatch.setattr(precompile, "compile_kernels", broken)
+    cli._compile_first("mesh")  # warns and returns
+    assert "could not be compiled ahead (OSError: no room left for the cache)" in capsys.readouterr().err
+    cli._compile_first("mesh", quiet=True)
+    assert capsys.readouterr().err == ""

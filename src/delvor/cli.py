@@ -445,7 +445,13 @@ def _compile_first(command: str, quiet: bool = False) -> None:
     run only loads them. With the cache complete this only looks them up (no process is started)."""
     from .precompile import compile_kernels
 
-    r = compile_kernels(0)
+    try:
+        r = compile_kernels(0)
+    except Exception as exc:  # noqa: BLE001 - never in the way of the mesh: the kernels compile when called
+        if not quiet:
+            print(f"delvor {command}: the kernels could not be compiled ahead ({type(exc).__name__}: {exc}); "
+                  "they compile as the mesh needs them", file=sys.stderr)
+        return
     if r.compiled and not quiet:
         print(f"delvor {command}: first run: {r.compiled} kernel signatures compiled into numba's cache in "
               f"{r.processes} process{'es' if r.processes != 1 else ''}, {r.seconds:.1f} s", file=sys.stderr)

@@ -71,22 +71,38 @@ def _dispatcher(key: str):
     return getattr(importlib.import_module(module), name)
 
 
-def _compile_share(keys: list[str], signatures: dict) -> None:
+def _compile_share(keys: list[str], signatures: dict, notes: list[str] | None = None) -> None:
+    """Compile the listed signatures of ``keys``. With ``notes``, a signature that fails (one this numba
+    cannot read or compile) is named there and left to its first call; without, the error is raised."""
     ns = _type_namespace()
     for key in keys:
         d = _dispatcher(key)
         for text in signatures[key]["signatures"]:
-            d.compile(parse_signature(text, ns))
+            try:
+                d.compile(parse_signature(text, ns))
+            except Exception as exc:
+                if notes is None:
+                    raise
+                notes.append(f"{key}: not compiled ahead ({type(exc).__name__}: {exc}); it compiles at its first call")
 
 
-def _in_cache(dispatcher, sig: tuple) -> bool:
+def _parsed(text: str, ns: dict) -> tuple | None:
+    try:
+        return parse_signature(text, ns)
+    except Exception:  # noqa: BLE001 - not a signature this numba reads: _compile_share says so
+        return None
+
+
+def _in_cache(dispatcher, sig: tuple | None) -> bool:
     """Whether numba's cache holds ``dispatcher`` compiled for ``sig`` (numba's own index lookup; False
     whenever that cannot be told, so the signature is compiled, or loaded, to be sure)."""
+    if sig is None:
+        return False
     try:
         cache = dispatcher._cache
         key = cache._index_key(sig, dispatcher.targetctx.codegen())
         return key in cache._cache_file._load_index()
-    except Exception:  # numba's internals changed: not known
+    except Exception:  # noqa: BLE001 - numba's internals changed: not known
         return False
 
 
@@ -138,7 +154,7 @@ def compile_kernels(jobs: int = 0) -> CompileReport:
         d = _dispatcher(key)  # imports the module here first: the cache check, the exact predicates' C functions
         report.kernels += 1
         report.signatures += len(entry["signatures"])
-        missing = [t for t in entry["signatures"] if not _in_cache(d, parse_signature(t, ns))]
+        missing = [t for t in entry["signatures"] if not _in_cache(d, _parsed(t, ns))]
         if missing:
             todo[key] = dict(entry, signatures=missing)
     report.compiled = sum(len(e["signatures"]) for e in todo.values())
@@ -163,7 +179,7 @@ def compile_kernels(jobs: int = 0) -> CompileReport:
             if proc is not None:
                 stack.callback(_stop, proc)  # should this process fail or be interrupted
         if shares:
-            _compile_share(shares[0], todo)
+            _compile_share(shares[0], todo, report.notes)
         for proc, share, err in workers:
             if proc is not None:
                 if proc.wait() == 0:
@@ -171,7 +187,7 @@ def compile_kernels(jobs: int = 0) -> CompileReport:
                 err.seek(0)
                 last = (err.read().strip().splitlines() or [f"exit status {proc.returncode}"])[-1]
                 report.notes.append(f"a worker process failed ({last}); its share was compiled here")
-            _compile_share(share, todo)
+            _compile_share(share, todo, report.notes)
     report.seconds = time.perf_counter() - t0
     return report
 
