@@ -222,14 +222,13 @@ def workloads(cad: bool = True) -> None:
     square = [[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]]
     a = np.linspace(0.0, 2.0 * np.pi, 200, endpoint=False)
     disc = [np.column_stack([np.cos(a), np.sin(a)]), 0.3 * np.column_stack([np.cos(a[::-4]), np.sin(a[::-4])])]
-    # a zigzag whose segments the Delaunay triangulation of its nodes misses: segment recovery
-    x = np.linspace(0.0, 1.0, 9)
-    zigzag = [np.vstack([np.column_stack([x, 0.02 * (np.arange(9) % 2)]), [(1.0, 0.05), (0.0, 0.05)]])]
+    # a notch whose boundary triangulation misses the segments to its tip: segment recovery
+    notch = [[(0.0, 0.0), (4.0, 0.0), (4.0, 1.0), (2.0, 0.05), (0.0, 1.0)]]
     delvor.triangulate(square, 0.1)  # at most 64 segments: the pairwise checks
     delvor.triangulate(disc, 0.1)  # larger: the grid and hash checks
     delvor.triangulate(disc, None)  # the spacing from the boundary (eq. 6)
     delvor.triangulate(disc, lambda x, y: 0.05 + 0.1 * np.abs(x))  # a size field
-    delvor.triangulate(zigzag, 0.05)
+    delvor.triangulate(notch, 0.25)
     m = delvor.triangulate(square, 0.2)
     m.quality()
     delvor.refine(m, lambda x, y: 0.05 + 0.1 * x)
