@@ -147,6 +147,8 @@ def test_mesh_python_script_uses_result_or_the_last_shape(tmp_path, capsys):
         (["mesh", "{tmp}/empty.py", "--size", "1", "-o", "{tmp}/o.msh"], 1, "builds no build123d"),
         (["mesh", "{step}", "--size", "1", "--faces", "999", "-o", "{tmp}/o.msh"], 1, "999"),
         (["mesh", "{step}", "--size", "1", "--min-size", "5", "-o", "{tmp}/o.msh"], 1, "min_size"),
+        (["compile", "--jobs", "-1"], 2, ">= 0"),
+        (["compile", "-j", "two"], 2, "not a whole number"),
         (["info", "{tmp}/corrupt.step"], 1, "cannot read"),
         (["info", "{tmp}/missing.vtu"], 1, "no such file"),
         (["frobnicate"], 2, "invalid choice"),

@@ -141,12 +141,6 @@ def test_compile_command_reports_what_it_did(monkeypatch, capsys):
         assert out.startswith(f"delvor compile: 2 kernels, 2 signatures: {expected} ("), out
 
 
-@pytest.mark.parametrize("value", ["-1", "two"])
-def test_compile_command_rejects_a_bad_job_count(value, capsys):
-    assert cli.main(["compile", "--jobs", value]) == 2
-    assert "--jobs" in capsys.readouterr().err
-
-
 def test_a_signature_this_numba_cannot_read_is_left_to_its_first_call(monkeypatch):
     odd = dict(CHEAP)
     odd["delvor.kernel.topology:find_edge"] = {"seconds": 0.1, "signatures": ["(NoSuchType, int64)"]}
@@ -162,6 +156,23 @@ def test_the_commands_mesh_even_when_compiling_ahead_fails(monkeypatch, capsys):
 
     monkeypatch.setattr(precompile, "compile_kernels", broken)
     cli._compile_first("mesh")  # warns and returns
-    assert "could not be compiled ahead (OSError: no room left for the cache)" in capsys.readouterr().err
+    out = capsys.readouterr()
+    assert "could not be compiled ahead (OSError: no room left for the cache)" in out.out and out.err == ""
     cli._compile_first("mesh", quiet=True)
-    assert capsys.readouterr().err == ""
+    assert capsys.readouterr().out == ""
+
+
+@pytest.mark.skipif(importlib.util.find_spec("build123d") is None, reason="needs build123d")
+def test_a_first_run_note_goes_to_stdout_and_an_error_stays_one_line_on_stderr(monkeypatch, capsys, tmp_path):
+    monkeypatch.setattr(
+        precompile, "compile_kernels", lambda jobs=0: precompile.CompileReport(kernels=1, signatures=1, compiled=1,
+                                                                               processes=2, seconds=0.5)
+    )
+    from build123d import Box, export_step
+
+    export_step(Box(2, 2, 2), str(tmp_path / "box.step"))
+    assert cli.main(["mesh", str(tmp_path / "box.step"), "-s", "1", "--faces", "999", "-o", str(tmp_path / "o.msh")]) == 1
+    out = capsys.readouterr()
+    assert out.out.startswith("delvor mesh: first run: 1 kernel signatures compiled into numba's cache in 2 processes")
+    assert len(out.err.strip().splitlines()) == 1 and "999" in out.err
+    assert not (tmp_path / "o.msh").exists()

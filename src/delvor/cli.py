@@ -450,11 +450,11 @@ def _compile_first(command: str, quiet: bool = False) -> None:
     except Exception as exc:  # noqa: BLE001 - never in the way of the mesh: the kernels compile when called
         if not quiet:
             print(f"delvor {command}: the kernels could not be compiled ahead ({type(exc).__name__}: {exc}); "
-                  "they compile as the mesh needs them", file=sys.stderr)
+                  "they compile as the mesh needs them", flush=True)
         return
-    if r.compiled and not quiet:
+    if r.compiled and not quiet:  # a note, on stdout: stderr carries errors only, each on one line
         print(f"delvor {command}: first run: {r.compiled} kernel signatures compiled into numba's cache in "
-              f"{r.processes} process{'es' if r.processes != 1 else ''}, {r.seconds:.1f} s", file=sys.stderr)
+              f"{r.processes} process{'es' if r.processes != 1 else ''}, {r.seconds:.1f} s", flush=True)
 
 
 def _cmd_compile(args) -> int:
