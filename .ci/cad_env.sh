@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One CAD stack in a fresh virtual environment: install delvor with what the stack needs and run the CAD
-# tests and the manifest test in it. build123d 0.13 (OCP 8) and CadQuery 2.8 (OCP 7.9) cannot share one
-# environment, so each gets its own.
+# tests, the manifest test and the compile-ahead test (its kernel list holds the CAD layer's) in it.
+# build123d 0.13 (OCP 8) and CadQuery 2.8 (OCP 7.9) cannot share one environment, so each gets its own.
 #
 #   bash .ci/cad_env.sh build123d [DIR]   # DIR defaults to .venv-build123d
 #   bash .ci/cad_env.sh cadquery  [DIR]   # DIR defaults to .venv-cadquery
@@ -31,7 +31,7 @@ echo "== $STACK: creating $VENV"
 "$VENV/bin/python" -m pip install -q -e "$EXTRAS" "${EXTRA_PKGS[@]}" || exit $?
 
 shopt -s nullglob
-TESTS=(tests/test_cad_*.py tests/test_manifest.py)
+TESTS=(tests/test_cad_*.py tests/test_manifest.py tests/test_precompile.py)
 echo "== $STACK: pytest ${TESTS[*]}"
 # shellcheck disable=SC2086
 "$VENV/bin/python" -m pytest -q -p no:cacheprovider ${PYTEST_ARGS:-} "${TESTS[@]}"

@@ -3,7 +3,7 @@
 # OCP versions and cannot share one). This is the README's test command; .ci/run calls it.
 #
 #   .venv-build123d : delvor[test,io,viz,cli,build123d] + bd_warehouse + scikit-fem -> the whole suite
-#   .venv-cadquery  : delvor[test,cadquery]                                          -> the CAD tests
+#   .venv-cadquery  : delvor[test,cadquery]                                          -> the CAD and compile-ahead tests
 set -uo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python3}
