@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import sys
 
-__all__ = ["kernel_dispatchers"]
+__all__ = ["delvor_dispatchers", "kernel_dispatchers"]
 
 
 def kernel_dispatchers() -> dict[str, tuple[int, int, int]]:
@@ -16,17 +16,24 @@ def kernel_dispatchers() -> dict[str, tuple[int, int, int]]:
     numba was never imported. Callees compiled into a kernel loaded from the cache are not loaded
     themselves and do not appear.
     """
+    found = {}
+    for name, attr, obj in delvor_dispatchers():
+        stats = obj.stats
+        key = f"{name[len('delvor.'):]}.{attr}"
+        found[key] = (len(obj.signatures), sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))
+    return found
+
+
+def delvor_dispatchers():
+    """``(module name, attribute, dispatcher)`` for every numba dispatcher defined in a loaded ``delvor``
+    module that holds at least one signature (none when numba was never imported)."""
     if "numba" not in sys.modules:
-        return {}
+        return
     from numba.core.registry import CPUDispatcher
 
-    found = {}
     for name, module in list(sys.modules.items()):
         if module is None or not (name == "delvor" or name.startswith("delvor.")):
             continue
         for attr, obj in list(vars(module).items()):
             if isinstance(obj, CPUDispatcher) and obj.py_func.__module__ == name and obj.signatures:
-                stats = obj.stats
-                key = f"{name[len('delvor.'):]}.{attr}"
-                found[key] = (len(obj.signatures), sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))
-    return found
+                yield name, attr, obj

@@ -207,20 +207,15 @@ def _native_output():
 # worker threads and progress over faces
 
 
-def _usable_cpus() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not on this platform
-        return os.cpu_count() or 1
-
-
 @contextlib.contextmanager
 def _face_executor(jobs: int):
     """None for one job (the faces are meshed one after the other), else a pool of ``jobs`` threads (0: one
     per usable CPU). The compiled kernels release the GIL, so threads mesh faces side by side without the
     start-up of worker processes, which import delvor and load its kernels first (about 2 s here, longer
     than meshing a whole part of 280k triangles takes)."""
-    n = _usable_cpus() if jobs == 0 else jobs
+    from .precompile import usable_cpus
+
+    n = usable_cpus() if jobs == 0 else jobs
     if n <= 1:
         yield None
         return
@@ -454,7 +449,11 @@ def _compile_first(command: str, quiet: bool = False) -> None:
         return
     if r.compiled and not quiet:  # a note, on stdout: stderr carries errors only, each on one line
         print(f"delvor {command}: first run: {r.compiled} kernel signatures compiled into numba's cache in "
-              f"{r.processes} process{'es' if r.processes != 1 else ''}, {r.seconds:.1f} s", flush=True)
+              f"{_processes(r.processes)}, {r.seconds:.1f} s", flush=True)
+
+
+def _processes(n: int) -> str:
+    return f"{n} process{'es' if n != 1 else ''}"
 
 
 def _cmd_compile(args) -> int:
@@ -462,8 +461,7 @@ def _cmd_compile(args) -> int:
 
     r = compile_kernels(args.jobs)
     if r.compiled:
-        done = (f"{r.compiled} compiled in {r.processes} process{'es' if r.processes != 1 else ''}, "
-                f"{r.signatures - r.compiled} in numba's cache already")
+        done = f"{r.compiled} compiled in {_processes(r.processes)}, {r.signatures - r.compiled} in numba's cache already"
     else:
         done = "all in numba's cache already"
     print(f"delvor compile: {r.kernels} kernels, {r.signatures} signatures: {done} ({r.seconds:.1f} s)")

@@ -33,7 +33,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-__all__ = ["CompileReport", "compile_kernels", "record", "workloads"]
+__all__ = ["CompileReport", "compile_kernels", "record", "usable_cpus", "workloads"]
 
 _SRC_ROOT = str(Path(__file__).resolve().parent.parent)  # the folder that holds the delvor package
 
@@ -117,7 +117,13 @@ def _balance(keys: list[str], signatures: dict, n: int) -> list[list[str]]:
     return [s for s in shares if s]
 
 
-def _usable_cpus() -> int:
+def _python(code: str) -> list[str]:
+    """The command that runs ``code`` in this interpreter, with this delvor first on the path."""
+    return [sys.executable, "-c", f"import sys; sys.path.insert(0, {_SRC_ROOT!r}); {code}"]
+
+
+def usable_cpus() -> int:
+    """The CPUs this process may run on (what ``jobs=0`` means here and in ``delvor mesh --jobs``)."""
     try:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not on Linux
@@ -158,7 +164,7 @@ def compile_kernels(jobs: int = 0) -> CompileReport:
         if missing:
             todo[key] = dict(entry, signatures=missing)
     report.compiled = sum(len(e["signatures"]) for e in todo.values())
-    n = _usable_cpus() if jobs <= 0 else int(jobs)
+    n = usable_cpus() if jobs <= 0 else int(jobs)
     shares = _balance(list(todo), todo, max(1, min(n, len(todo))))
     report.processes = len(shares)
     env = dict(os.environ)
@@ -167,8 +173,8 @@ def compile_kernels(jobs: int = 0) -> CompileReport:
     with contextlib.ExitStack() as stack:
         workers = []
         for share in shares[1:]:
-            code = f"import sys; sys.path.insert(0, {_SRC_ROOT!r}); from delvor.precompile import _worker; _worker()"
-            cmd = [sys.executable, "-c", code, *share]  # a worker compiles every listed signature of its kernels
+            # a worker compiles every listed signature of its kernels
+            cmd = [*_python("from delvor.precompile import _worker; _worker()"), *share]
             err = stack.enter_context(tempfile.TemporaryFile("w+"))  # a file, not a pipe: never fills up
             try:
                 proc = subprocess.Popen(cmd, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=err)
@@ -264,21 +270,18 @@ def _cad_shapes() -> list:
     return [part, face]
 
 
+def _key(dispatcher) -> str:
+    """A kernel's name in the list: ``module:function``."""
+    return f"{dispatcher.py_func.__module__}:{dispatcher.py_func.__qualname__}"
+
+
 def _entry_points() -> dict:
     """Every kernel with a Python entry point in the imported delvor modules, with its compiled signatures."""
-    from numba.core.registry import CPUDispatcher
-
+    from ._diagnostics import delvor_dispatchers
     from .kernel._jit import CompiledOnly
 
-    found = {}
-    for name, module in list(sys.modules.items()):
-        if not name.startswith("delvor"):
-            continue
-        for value in vars(module).values():
-            if isinstance(value, CPUDispatcher) and not isinstance(value, CompiledOnly) and value.signatures:
-                key = f"{value.py_func.__module__}:{value.py_func.__qualname__}"
-                found[key] = sorted(repr(s) for s in value.signatures)
-    return found
+    return {_key(d): sorted(repr(s) for s in d.signatures) for _, _, d in delvor_dispatchers()
+            if not isinstance(d, CompiledOnly)}
 
 
 def _compile_times() -> dict[str, float]:
@@ -290,8 +293,7 @@ def _compile_times() -> dict[str, float]:
 
     class _Timer(event.Listener):
         def on_start(self, ev):
-            d = ev.data["dispatcher"]
-            stack.append([f"{d.py_func.__module__}:{d.py_func.__qualname__}", time.perf_counter()])
+            stack.append([_key(ev.data["dispatcher"]), time.perf_counter()])
 
         def on_end(self, ev):
             key, start = stack.pop()
@@ -329,7 +331,7 @@ def _write(path: Path, found: dict, times: dict) -> None:
     path.write_text("\n".join(lines) + "\n")
 
 
-_STEP = "import json, sys; from delvor import precompile as p; json.dump(p.{}, open(sys.argv[1], 'w'))"
+_STEP = "import json; from delvor import precompile as p; json.dump(p.{}, open(sys.argv[1], 'w'))"
 
 
 def record(path: Path) -> dict:
@@ -341,8 +343,7 @@ def record(path: Path) -> dict:
         env = dict(os.environ, NUMBA_CACHE_DIR=str(Path(tmp) / "numba"))
         out = Path(tmp) / "out.json"
         for step in ("_compile_times()", "_entry_points_after_workloads()"):
-            code = f"import sys; sys.path.insert(0, {_SRC_ROOT!r}); " + _STEP.format(step)
-            subprocess.run([sys.executable, "-c", code, str(out)], env=env, check=True)
+            subprocess.run([*_python(_STEP.format(step)), str(out)], env=env, check=True)
             if step.startswith("_compile"):
                 times = json.loads(out.read_text())
         found = json.loads(out.read_text())
