@@ -352,8 +352,8 @@ def test_smoothing_pass_keeps_the_shape_cache_exact():
     sin2 = math.sin(math.radians(30.0)) ** 2
     total = 0
     for _ in range(2):
-        status, moved, _, _ = smooth_pass(ws.P, ws.T, ws.N, ws.VT, m.n_boundary_nodes, m.n_points, 0.7, sin2, ring,
-                                          256, ws.STK, TG, TS, ng, ns)
+        status, moved, _, _ = smooth_pass(ws.P, ws.T, ws.N, ws.VT, m.n_boundary_nodes, m.n_points, none, -1, 0.7, sin2,
+                                          0.8, ring, 256, ws.STK, TG, TS, ng, ns)
         assert status == 0
         total += moved
     assert total > 50
@@ -382,8 +382,8 @@ def test_the_shapes_of_the_flipped_triangles_refresh_the_cache_exactly():
         TG, TS = np.zeros(ws.T.shape[0]), np.zeros(ws.T.shape[0])
         cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, none, -1)
         ring, ng, ns = np.empty(256, np.int64), np.empty(256), np.empty(256)
-        smooth_pass(ws.P, ws.T, ws.N, ws.VT, m.n_boundary_nodes, m.n_points, 1.6, sin2, ring, 256, ws.STK, TG, TS,
-                    ng, ns)
+        smooth_pass(ws.P, ws.T, ws.N, ws.VT, m.n_boundary_nodes, m.n_points, none, -1, 1.6, sin2, 0.8, ring, 256,
+                    ws.STK, TG, TS, ng, ns)
         return ws, TG, TS
 
     ws, TG, TS = smoothed()
@@ -403,6 +403,134 @@ def test_the_shapes_of_the_flipped_triangles_refresh_the_cache_exactly():
     short = np.full(5, -7, dtype=np.int64)  # room for 2 flips
     assert tri._lawson_all(ws, short) == flips
     assert short[:4].tolist() == record[:4].tolist() and short[4] == -7
+
+
+def _smoothing_state(h=0.04):
+    """A refined, unsmoothed mesh of a square with a hole in a workspace, with its shape cache."""
+    import sys
+
+    from delvor.kernel.smooth import cache_shapes
+
+    ref = sys.modules["delvor.refine"]
+    m = delvor.triangulate([[(0, 0), (1, 0), (1, 1), (0, 1)], [(0.3, 0.3), (0.3, 0.6), (0.6, 0.6), (0.6, 0.3)]],
+                           h, smooth=False)
+    ws = ref._workspace(m.points, m.triangles, m.neighbors, m.node_size, background=False)
+    TG, TS = np.zeros(ws.T.shape[0]), np.zeros(ws.T.shape[0])
+    cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, np.empty(0, np.int64), -1)
+    return m, ws, TG, TS
+
+
+@pytest.mark.parametrize("gamma_floor", [1.0, 0.8])
+def test_a_smoothing_move_keeps_the_worst_shape_around_its_node_above_the_floor(gamma_floor):
+    """The acceptance test of eq. (10), node by node: a sweep over a list of single nodes gives the sweep
+    over the range bit for bit, and every move it takes leaves each triangle around the node with gamma
+    at least min(the worst gamma there before, ``gamma_floor``) and smallest angle at least min(the
+    worst before, 30 degrees). With the floor at 1 no move lowers the worst gamma around its node; at 0.8
+    some do (the relaxed rule is in effect)."""
+    from delvor.kernel.smooth import smooth_pass, star
+
+    star = python_callable(star)
+    sin2 = math.sin(math.radians(30.0)) ** 2
+    none = np.empty(0, np.int64)
+    ring, ng, ns = np.empty(256, np.int64), np.empty(256), np.empty(256)
+    m, ws, TG, TS = _smoothing_state()
+    P_ref = ws.P.copy()
+    ws_ref_TG, ws_ref_TS = TG.copy(), TS.copy()
+    smooth_pass(P_ref, ws.T, ws.N, ws.VT, m.n_boundary_nodes, m.n_points, none, -1, 0.9, sin2, gamma_floor, ring,
+                256, ws.STK, ws_ref_TG, ws_ref_TS, ng, ns)
+    lowered = moved = 0
+    node = np.empty(1, np.int64)
+    for v in range(m.n_boundary_nodes, m.n_points):
+        n = star(ws.T, ws.N, ws.VT, v, ring, 256)
+        tris = (ring[:n] >> 2).copy()
+        worst_g, worst_s = TG[tris].min(), TS[tris].min()
+        before = ws.P[v].copy()
+        node[0] = v
+        _, k, _, _ = smooth_pass(ws.P, ws.T, ws.N, ws.VT, m.n_boundary_nodes, m.n_points, node, 1, 0.9, sin2,
+                                 gamma_floor, ring, 256, ws.STK, TG, TS, ng, ns)
+        if k:
+            assert not np.array_equal(before, ws.P[v])
+            assert TG[tris].min() >= min(worst_g, gamma_floor) and TS[tris].min() >= min(worst_s, sin2)
+            moved += 1
+            lowered += TG[tris].min() < worst_g
+    assert np.array_equal(ws.P, P_ref) and np.array_equal(TG, ws_ref_TG)
+    assert moved > 100
+    assert (lowered == 0) if gamma_floor == 1.0 else (lowered > 10)
+
+
+def test_the_repair_sweep_takes_the_nodes_of_the_badly_shaped_triangles():
+    """``repair_nodes`` against numpy: the nodes from ``n_fixed`` on of the live triangles with cached
+    gamma or sin^2(smallest angle) below the limits, ascending, each once; its marks cleared."""
+    from delvor.kernel.smooth import repair_nodes
+
+    m, ws, TG, TS = _smoothing_state()
+    high = int(ws.cnt[1])
+    mark = np.zeros(ws.P.shape[0], np.uint8)
+    out = np.empty(m.n_points, np.int64)
+    for g_lim, s_lim, n_fixed in [(0.7, math.sin(math.radians(35.0)) ** 2, m.n_boundary_nodes), (0.9, 0.0, 0),
+                                  (0.0, 0.0, 0), (2.0, 0.0, m.n_points - 5)]:
+        live = ws.T[:high, 0] >= 0
+        bad = live & ((TG[:high] < g_lim) | (TS[:high] < s_lim))
+        want = np.unique(ws.T[:high][bad])
+        want = want[(want >= n_fixed) & (want < m.n_points)]
+        n = repair_nodes(ws.T, high, TG, TS, n_fixed, m.n_points, g_lim, s_lim, mark, out)
+        assert out[:n].tolist() == want.tolist() and not mark.any()
+        if g_lim == 0.7:
+            assert 0 < n < m.n_points - m.n_boundary_nodes
+
+
+def test_the_repair_sweep_lifts_the_worst_shapes_the_global_sweeps_leave():
+    """After the global sweeps, the repair sweep over the nodes of the triangles still badly shaped never
+    lowers the smallest gamma or angle of the mesh, moves only those nodes, and leaves the mesh
+    constrained Delaunay; on a plate with two holes it leaves fewer of them badly shaped."""
+    import sys
+
+    tri = sys.modules["delvor.triangulate"]
+    h = 0.01
+    side = np.linspace(0.0, 1.0, 101)[:-1]
+    square = np.concatenate([np.c_[side, 0 * side], np.c_[1 + 0 * side, side], np.c_[1 - side, 1 + 0 * side],
+                             np.c_[0 * side, 1 - side]])
+    loops = [square] + [
+        [(c[0] + r * math.cos(a), c[1] - r * math.sin(a))
+         for a in np.linspace(0, 2 * math.pi, int(2 * math.pi * r / h), endpoint=False)]
+        for c, r in (((0.3, 0.3), 0.12), ((0.7, 0.6), 0.2))
+    ]
+    calls = []
+    original = tri._repair_sweep
+
+    def spy(ws, n_fixed, n_points, *args):
+        before = ws.P[:n_points].copy()
+        q_before = _shape_extremes(ws)
+        original(ws, n_fixed, n_points, *args)
+        changed = np.flatnonzero((ws.P[:n_points] != before).any(axis=1))
+        calls.append((q_before, _shape_extremes(ws), changed, n_fixed))
+
+    tri._repair_sweep = spy
+    try:
+        m = delvor.triangulate(loops, h, debug=True)
+    finally:
+        tri._repair_sweep = original
+    (g0, a0, bad0), (g1, a1, bad1), changed, n_fixed = calls[0]
+    assert g1 >= g0 and a1 >= a0 and bad1 < bad0
+    assert 0 < len(changed) < 0.05 * m.n_points and changed.min() >= n_fixed
+    check_mesh(m.points, m.triangles, m.neighbors)
+
+
+def _shape_extremes(ws):
+    """The smallest gamma and the smallest sin^2(angle) over the live triangles of a workspace, and how
+    many of them the repair sweep counts as badly shaped (the defaults' limits at 30 degrees)."""
+    from delvor.kernel.smooth import cache_shapes
+
+    high = int(ws.cnt[1])
+    TG, TS = np.zeros(high), np.zeros(high)
+    cache_shapes(ws.P, ws.T, high, TG, TS, np.empty(0, np.int64), -1)
+    import sys
+
+    tri = sys.modules["delvor.triangulate"]
+    live = ws.T[:high, 0] >= 0
+    sin2 = math.sin(math.radians(30.0 + tri.REPAIR_ANGLE_MARGIN)) ** 2
+    bad = (TG[live] < tri.REPAIR_GAMMA) | (TS[live] < sin2)
+    return TG[live].min(), TS[live].min(), int(bad.sum())
 
 
 def _near_flat_triangles(rng, n):

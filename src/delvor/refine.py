@@ -19,7 +19,7 @@ from .kernel.status import RS_INSERTED, RS_TESTED
 from .mesh2d import Mesh2D
 from .sizing import make_size_field
 from .surface import SurfaceMesh
-from .triangulate import MAX_POINTS, RELAXATION, SMOOTH_ITERATIONS
+from .triangulate import MAX_POINTS, RELAXATION, SMOOTH_GAMMA_FLOOR, SMOOTH_ITERATIONS
 
 if TYPE_CHECKING:
     from .kernel.state import Workspace
@@ -292,6 +292,7 @@ class _Refinement:
         self.ws, self.field, self.n_old, self.max_points = ws, field, n_old, max_points
         self.h_old = np.full(ws.P.shape[0], np.inf)
         self.h_old[:n_old] = made_for
+        self.min_angle = min_angle
         self.sin2 = math.sin(math.radians(min_angle)) ** 2
         self.params = np.array([1.0, 0.0, 5, max_points, ws.T.shape[0] + 16, 2**-0.5, 2, 0.5, 0.0])
 
@@ -334,9 +335,10 @@ class _Refinement:
         return _encroached_sides(ws, self.field, ws.Q[:count].copy(), self.sin2)
 
     def smooth(self) -> None:
-        """Eqs. (9)-(10) over the new nodes, each pass followed by Delaunay flips around the moved ones."""
+        """Eqs. (9)-(10) over the new nodes, each pass followed by Delaunay flips around the moved ones, then
+        the repair sweep over those of them around triangles still badly shaped."""
         from .kernel.smooth import cache_star_shapes, smooth_pass
-        from .triangulate import _lawson, _lawson_all
+        from .triangulate import _EVERY_NODE, _lawson, _lawson_all, _repair_sweep
 
         ws, n_old = self.ws, self.n_old
         if ws.cnt[0] <= n_old:
@@ -347,14 +349,19 @@ class _Refinement:
         g, s = np.empty(256), np.empty(256)
         for _ in range(SMOOTH_ITERATIONS):
             cache_star_shapes(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), ring, 256, TG, TS)
-            _, moved, _, n_stack = smooth_pass(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), RELAXATION, self.sin2,
-                                               ring, 256, ws.STK, TG, TS, g, s)
+            _, moved, _, n_stack = smooth_pass(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), _EVERY_NODE, -1,
+                                               RELAXATION, self.sin2, SMOOTH_GAMMA_FLOOR, ring, 256, ws.STK, TG, TS,
+                                               g, s)
             if n_stack >= ws.STK.shape[0]:
                 _lawson_all(ws)  # the moved nodes' stars did not all fit on the stack: flip everywhere
             else:
                 _lawson(ws, n_stack)
             if moved == 0:
-                break
+                return
+        # the repair sweep reads the shapes of the triangles around the new nodes only (the others' corners
+        # are old nodes, which it leaves where they are)
+        cache_star_shapes(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), ring, 256, TG, TS)
+        _repair_sweep(ws, n_old, int(ws.cnt[0]), RELAXATION, self.sin2, self.min_angle, TG, TS, ring, g, s)
 
 
 def _encroached_sides(ws: Workspace, field, elems: np.ndarray, sin2: float) -> np.ndarray:

@@ -54,12 +54,20 @@ _PLACEMENTS = {"eq4": 0, "frontal": 1, "auto": 2}
 
 #: the default bound on a mesh's node count (``max_points``)
 MAX_POINTS = 20_000_000
-#: the default smoothing (eqs. 9-10): global sweeps and relaxation factor. The paper finds no noticeable
-#: change after 3 or 4 sweeps; 3 sweeps at 0.9 give the quality of 4 at 0.7 (plate with holes, 300k
-#: triangles: gamma mean 0.9519 for 0.9521, 5th percentile 0.878 for 0.880) in three quarters of the time.
-#: Over-relaxation (above 1) lowers it.
-SMOOTH_ITERATIONS = 3
+#: the default smoothing (eqs. 9-10): global sweeps and relaxation factor, the floor of good shape in the
+#: acceptance test, and the repair sweep's choice of badly shaped triangles (gamma below
+#: ``REPAIR_GAMMA`` or smallest angle below ``min_angle + REPAIR_ANGLE_MARGIN`` degrees). The paper finds
+#: no noticeable change after 3 or 4 sweeps. A move may lower the worst gamma around its node as long as
+#: it stays above 0.8: on the plate with holes two sweeps then give a higher gamma mean than three that
+#: never lower it (300k triangles: 0.9546 for 0.9519; 1M: 0.9536 for 0.9506), and the repair sweep over
+#: the nodes of the few triangles still bad (0.2 to 0.7 % of the nodes) brings the worst ones back (1M:
+#: gamma min 0.626 for 0.623, smallest angle 30.4 degrees for 30.0), in two thirds of the time.
+#: Over-relaxation (above 1) lowers the quality.
+SMOOTH_ITERATIONS = 2
 RELAXATION = 0.9
+SMOOTH_GAMMA_FLOOR = 0.8
+REPAIR_GAMMA = 0.7
+REPAIR_ANGLE_MARGIN = 5.0
 
 
 @functools.cache
@@ -74,6 +82,7 @@ def _kernel() -> types.SimpleNamespace:
         boundary_triangulation=insert.boundary_triangulation, insertion_order=locate.insertion_order,
         spatial_renumber=locate.spatial_renumber, refine=refine.refine, seed_bad_shapes=refine.seed_bad_shapes,
         seed_queue=refine.seed_queue, cache_shapes=smooth.cache_shapes, smooth_pass=smooth.smooth_pass,
+        repair_nodes=smooth.repair_nodes,
         Workspace=state.Workspace, compact_elements=topology.compact_elements,
     )
 
@@ -142,7 +151,8 @@ def triangulate(
         The spacing factor for elements refined only for their shape (a smaller factor lets a bad element
         be split next to a close node).
     smooth, smooth_iterations, relaxation
-        Barycentric smoothing (eqs. 9-10): on/off, global sweeps, relaxation factor gamma.
+        Barycentric smoothing (eqs. 9-10): on/off, global sweeps (each followed by one more over the nodes
+        of the triangles still badly shaped), relaxation factor gamma.
     max_points
         Guard: a size that would need more nodes fails fast with :class:`delvor.TooManyPoints`.
     refine
@@ -279,16 +289,17 @@ def triangulate(
         # (insertion scratch, free while smoothing)
         K.cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, ws.CA, -1)
         for it in range(smooth_iterations):
-            status, moved, max_move, n_stack = K.smooth_pass(ws.P, ws.T, ws.N, ws.VT, nb + 4, n_points, relaxation,
-                                                           sin2_min, ring, 256, ws.STK, TG, TS, scratch_g,
-                                                           scratch_s)
+            status, moved, max_move, n_stack = K.smooth_pass(ws.P, ws.T, ws.N, ws.VT, nb + 4, n_points, _EVERY_NODE,
+                                                           -1, relaxation, sin2_min, SMOOTH_GAMMA_FLOOR, ring, 256,
+                                                           ws.STK, TG, TS, scratch_g, scratch_s)
             if it % 2 == 1 or it == smooth_iterations - 1 or moved == 0:
                 flips = _lawson_all(ws, ws.CA)
-                if it < smooth_iterations - 1 and moved > 0 and flips > 0:
+                if moved > 0 and flips > 0:
                     listed = 2 * flips if 2 * flips < ws.CA.shape[0] else -1  # all, if the list overflowed
                     K.cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, ws.CA, listed)
             if moved == 0:
                 break
+        _repair_sweep(ws, nb + 4, n_points, relaxation, sin2_min, min_angle, TG, TS, ring, scratch_g, scratch_s)
         timings["smooth"] = time.perf_counter() - t0
         if debug:
             _check(ws, dom, delaunay=True, stage="smoothing")
@@ -359,6 +370,31 @@ def _run_refine(ws: Workspace, field, params: np.ndarray, max_points: int, node_
 
 
 _NO_RECORD = np.empty(0, dtype=np.int64)
+_EVERY_NODE = _NO_RECORD  # smooth_pass's node list (with a count of -1) for a sweep over them all
+
+
+def _repair_sweep(ws: Workspace, n_fixed: int, n_points: int, relaxation: float, sin2_min: float, min_angle: float,
+                  TG: np.ndarray, TS: np.ndarray, ring: np.ndarray, scratch_g: np.ndarray,
+                  scratch_s: np.ndarray) -> None:
+    """After the global sweeps: one more sweep over the nodes (from ``n_fixed`` on) of the triangles still
+    badly shaped (``REPAIR_GAMMA``, ``REPAIR_ANGLE_MARGIN``; ``TG`` / ``TS`` current), then Delaunay flips
+    around the moved ones."""
+    K = _kernel()
+    sin2_repair = math.sin(math.radians(min(60.0, min_angle + REPAIR_ANGLE_MARGIN))) ** 2
+    nodes = np.empty(n_points, dtype=np.int64)
+    mark = np.zeros(ws.P.shape[0], dtype=np.uint8)
+    count = K.repair_nodes(ws.T, int(ws.cnt[1]), TG, TS, n_fixed, n_points, REPAIR_GAMMA, sin2_repair, mark, nodes)
+    if count == 0:
+        return
+    _, moved, _, n_stack = K.smooth_pass(ws.P, ws.T, ws.N, ws.VT, n_fixed, n_points, nodes, count, relaxation,
+                                         sin2_min, SMOOTH_GAMMA_FLOOR, ring, 256, ws.STK, TG, TS, scratch_g,
+                                         scratch_s)
+    if moved == 0:
+        return
+    if n_stack >= ws.STK.shape[0]:
+        _lawson_all(ws)  # the moved nodes' stars did not all fit on the stack: flip everywhere
+    else:
+        _lawson(ws, n_stack)
 
 
 def _lawson_all(ws: Workspace, flipped: np.ndarray = _NO_RECORD) -> int:

@@ -6,7 +6,11 @@ printed eq. (9) carries an extra factor 1/N; with the weights a_i / A already su
 pull every node towards the origin, so it is read as a typesetting slip.) Eq. (10) relaxes the move:
 x^(m+1) = (1 - gamma) x^(m) + gamma * x_bar. Boundary nodes are fixed. What the paper leaves to "special
 attention" is made a rule: a move is taken only if no triangle around the node inverts (so the node
-cannot leave the domain, convex or not) and the worst shape around the node does not get worse.
+cannot leave the domain, convex or not) and the worst shape around the node does not drop below the
+lower of its old value and a floor of good shape (gamma and smallest angle alike: a move that keeps
+every triangle around the node well shaped is taken even if it lowers the best of them). After the
+global sweeps a repair sweep moves only the nodes of the triangles still badly shaped
+(``repair_nodes``).
 """
 
 from __future__ import annotations
@@ -106,15 +110,17 @@ def _moved_shape(P, T, t, k, x, y):
 
 
 @jit
-def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, STK, TG, TS, NG, NS):
-    """One sweep of eq. (10) over the interior nodes; returns (status, nodes moved, max move, stack).
+def smooth_pass(P, T, N, VT, n_fixed, n_points, NODES, n_nodes, relax, sin2_floor, gamma_floor, RING, limit, STK,
+                TG, TS, NG, NS):
+    """One sweep of eq. (10) over the interior nodes ``n_fixed .. n_points - 1`` (with ``n_nodes >= 0``,
+    over ``NODES[:n_nodes]`` only, in that order); returns (status, nodes moved, max move, stack).
 
-    A move is kept when no triangle around the node inverts, the worst gamma around it does not drop,
-    and its smallest angle does not drop below min(its old value, the angle whose sin^2 is
-    ``sin2_floor``). ``TG`` / ``TS`` hold every triangle's gamma and sin^2(smallest angle) (see
-    ``cache_shapes``) and are kept current as nodes move (to the bit: a pass leaves them as
-    ``cache_shapes`` would compute them); ``NG`` / ``NS`` (as long as ``RING``) are
-    scratch for the measures at the trial position.
+    A move is kept when no triangle around the node inverts, its worst gamma does not drop below
+    min(its old value, ``gamma_floor``), and its smallest angle does not drop below min(its old value,
+    the angle whose sin^2 is ``sin2_floor``); ``gamma_floor = 1`` keeps the worst gamma from dropping at
+    all. ``TG`` / ``TS`` hold every triangle's gamma and sin^2(smallest angle) (see ``cache_shapes``)
+    and are kept current as nodes move (to the bit: a pass leaves them as ``cache_shapes`` would compute
+    them); ``NG`` / ``NS`` (as long as ``RING``) are scratch for the measures at the trial position.
 
     The triangles around the moved nodes are written to ``STK`` (with repeats), for the Delaunay flips
     that follow; their count is the fourth value returned.
@@ -122,7 +128,9 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, 
     n_stack = 0
     moved = 0
     max_move = 0.0
-    for v in range(n_fixed, n_points):
+    count = n_points - n_fixed if n_nodes < 0 else n_nodes
+    for i in range(count):
+        v = n_fixed + i if n_nodes < 0 else NODES[i]
         n = star(T, N, VT, v, RING, limit)
         if n < 0:
             continue
@@ -151,17 +159,18 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, relax, sin2_floor, RING, limit, 
         yb = sy / area
         xn = (1.0 - relax) * x0 + relax * xb  # eq. (10)
         yn = (1.0 - relax) * y0 + relax * yb
-        # accept only if no triangle inverts and the worst shape around v does not drop: the first
-        # triangle that inverts or falls below either limit rejects the move (the exact orientation is
+        # accept only if no triangle inverts and the worst shape around v stays above both limits: the
+        # first triangle that inverts or falls below either rejects the move (the exact orientation is
         # asked only when the floating-point one is not certain: rarely, as a triangle that keeps gamma
-        # above the worst around v is far from flat)
+        # above the limit is far from flat)
+        gamma_limit = min(worst, gamma_floor)
         angle_limit = min(worst_angle, sin2_floor)
         ok = True
         for q in range(n):
             t = RING[q] >> 2
             k = RING[q] & 3
             g, sa, certain = _moved_shape(P, T, t, k, xn, yn)
-            if g < worst or sa < angle_limit:
+            if g < gamma_limit or sa < angle_limit:
                 ok = False
                 break
             if not certain:
@@ -198,3 +207,23 @@ def cache_star_shapes(P, T, N, VT, first, n_points, RING, limit, TG, TS):
         n = star(T, N, VT, v, RING, limit)
         for q in range(max(n, 0)):
             _cache_shape(P, T, RING[q] >> 2, TG, TS)
+
+
+@jit
+def repair_nodes(T, high, TG, TS, n_fixed, n_points, gamma_limit, sin2_limit, MARK, OUT):
+    """The nodes ``n_fixed .. n_points - 1`` of the live triangles whose cached gamma is below
+    ``gamma_limit`` or whose sin^2(smallest angle) is below ``sin2_limit`` (``TG`` / ``TS``, see
+    ``cache_shapes``), in ascending order, into ``OUT``; returns their count. ``MARK`` (a byte per node,
+    all zero) is zero again on return."""
+    for t in range(high):
+        if T[t, 0] < 0 or (TG[t] >= gamma_limit and TS[t] >= sin2_limit):
+            continue
+        for k in range(3):
+            MARK[T[t, k]] = 1
+    n = 0
+    for v in range(n_fixed, n_points):
+        if MARK[v] != 0:
+            OUT[n] = v
+            n += 1
+    MARK[:] = 0
+    return n
