@@ -348,12 +348,12 @@ def test_smoothing_pass_keeps_the_shape_cache_exact():
     TG, TS = np.zeros(ws.T.shape[0]), np.zeros(ws.T.shape[0])
     none = np.empty(0, np.int64)
     cache_shapes(ws.P, ws.T, high, TG, TS, none, -1)
-    ring, ng, ns = np.empty(256, np.int64), np.empty(256), np.empty(256)
+    ring, scratch = np.empty(256, np.int64), np.empty((8, 256))
     sin2 = math.sin(math.radians(30.0)) ** 2
     total = 0
     for _ in range(2):
         status, moved, _, _ = smooth_pass(ws.P, ws.T, ws.N, ws.VT, m.n_boundary_nodes, m.n_points, none, -1, 0.7, sin2,
-                                          0.8, ring, 256, ws.STK, TG, TS, ng, ns)
+                                          0.8, ring, 256, ws.STK, TG, TS, scratch)
         assert status == 0
         total += moved
     assert total > 50
@@ -381,9 +381,9 @@ def test_the_shapes_of_the_flipped_triangles_refresh_the_cache_exactly():
         ws = ref._workspace(m.points, m.triangles, m.neighbors, m.node_size, background=False)
         TG, TS = np.zeros(ws.T.shape[0]), np.zeros(ws.T.shape[0])
         cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, none, -1)
-        ring, ng, ns = np.empty(256, np.int64), np.empty(256), np.empty(256)
+        ring, scratch = np.empty(256, np.int64), np.empty((8, 256))
         smooth_pass(ws.P, ws.T, ws.N, ws.VT, m.n_boundary_nodes, m.n_points, none, -1, 1.6, sin2, 0.8, ring, 256,
-                    ws.STK, TG, TS, ng, ns)
+                    ws.STK, TG, TS, scratch)
         return ws, TG, TS
 
     ws, TG, TS = smoothed()
@@ -432,12 +432,12 @@ def test_a_smoothing_move_keeps_the_worst_shape_around_its_node_above_the_floor(
     star = python_callable(star)
     sin2 = math.sin(math.radians(30.0)) ** 2
     none = np.empty(0, np.int64)
-    ring, ng, ns = np.empty(256, np.int64), np.empty(256), np.empty(256)
+    ring, scratch = np.empty(256, np.int64), np.empty((8, 256))
     m, ws, TG, TS = _smoothing_state()
     P_ref = ws.P.copy()
     ws_ref_TG, ws_ref_TS = TG.copy(), TS.copy()
     smooth_pass(P_ref, ws.T, ws.N, ws.VT, m.n_boundary_nodes, m.n_points, none, -1, 0.9, sin2, gamma_floor, ring,
-                256, ws.STK, ws_ref_TG, ws_ref_TS, ng, ns)
+                256, ws.STK, ws_ref_TG, ws_ref_TS, scratch)
     lowered = moved = 0
     node = np.empty(1, np.int64)
     for v in range(m.n_boundary_nodes, m.n_points):
@@ -447,7 +447,7 @@ def test_a_smoothing_move_keeps_the_worst_shape_around_its_node_above_the_floor(
         before = ws.P[v].copy()
         node[0] = v
         _, k, _, _ = smooth_pass(ws.P, ws.T, ws.N, ws.VT, m.n_boundary_nodes, m.n_points, node, 1, 0.9, sin2,
-                                 gamma_floor, ring, 256, ws.STK, TG, TS, ng, ns)
+                                 gamma_floor, ring, 256, ws.STK, TG, TS, scratch)
         if k:
             assert not np.array_equal(before, ws.P[v])
             assert TG[tris].min() >= min(worst_g, gamma_floor) and TS[tris].min() >= min(worst_s, sin2)

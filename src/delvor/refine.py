@@ -346,12 +346,12 @@ class _Refinement:
         ring = np.empty(256, dtype=np.int64)
         TG = np.zeros(ws.T.shape[0])
         TS = np.zeros(ws.T.shape[0])
-        g, s = np.empty(256), np.empty(256)
+        scratch = np.empty((8, 256))
         for _ in range(SMOOTH_ITERATIONS):
             cache_star_shapes(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), ring, 256, TG, TS)
             _, moved, _, n_stack = smooth_pass(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), _EVERY_NODE, -1,
                                                RELAXATION, self.sin2, SMOOTH_GAMMA_FLOOR, ring, 256, ws.STK, TG, TS,
-                                               g, s)
+                                               scratch)
             if n_stack >= ws.STK.shape[0]:
                 _lawson_all(ws)  # the moved nodes' stars did not all fit on the stack: flip everywhere
             else:
@@ -361,7 +361,7 @@ class _Refinement:
         # the repair sweep reads the shapes of the triangles around the new nodes only (the others' corners
         # are old nodes, which it leaves where they are)
         cache_star_shapes(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), ring, 256, TG, TS)
-        _repair_sweep(ws, n_old, int(ws.cnt[0]), RELAXATION, self.sin2, self.min_angle, TG, TS, ring, g, s)
+        _repair_sweep(ws, n_old, int(ws.cnt[0]), RELAXATION, self.sin2, self.min_angle, TG, TS, ring, scratch)
 
 
 def _encroached_sides(ws: Workspace, field, elems: np.ndarray, sin2: float) -> np.ndarray:

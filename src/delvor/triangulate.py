@@ -279,8 +279,7 @@ def triangulate(
     if smooth and refine and smooth_iterations > 0:
         t0 = time.perf_counter()
         ring = np.empty(256, dtype=np.int64)
-        scratch_g = np.empty(256)
-        scratch_s = np.empty(256)
+        scratch = np.empty((8, 256))
         TG = np.zeros(ws.T.shape[0])
         TS = np.zeros(ws.T.shape[0])
         n_points = int(ws.cnt[0])
@@ -291,7 +290,7 @@ def triangulate(
         for it in range(smooth_iterations):
             status, moved, max_move, n_stack = K.smooth_pass(ws.P, ws.T, ws.N, ws.VT, nb + 4, n_points, _EVERY_NODE,
                                                            -1, relaxation, sin2_min, SMOOTH_GAMMA_FLOOR, ring, 256,
-                                                           ws.STK, TG, TS, scratch_g, scratch_s)
+                                                           ws.STK, TG, TS, scratch)
             if it % 2 == 1 or it == smooth_iterations - 1 or moved == 0:
                 flips = _lawson_all(ws, ws.CA)
                 if moved > 0 and flips > 0:
@@ -299,7 +298,7 @@ def triangulate(
                     K.cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, ws.CA, listed)
             if moved == 0:
                 break
-        _repair_sweep(ws, nb + 4, n_points, relaxation, sin2_min, min_angle, TG, TS, ring, scratch_g, scratch_s)
+        _repair_sweep(ws, nb + 4, n_points, relaxation, sin2_min, min_angle, TG, TS, ring, scratch)
         timings["smooth"] = time.perf_counter() - t0
         if debug:
             _check(ws, dom, delaunay=True, stage="smoothing")
@@ -374,8 +373,7 @@ _EVERY_NODE = _NO_RECORD  # smooth_pass's node list (with a count of -1) for a s
 
 
 def _repair_sweep(ws: Workspace, n_fixed: int, n_points: int, relaxation: float, sin2_min: float, min_angle: float,
-                  TG: np.ndarray, TS: np.ndarray, ring: np.ndarray, scratch_g: np.ndarray,
-                  scratch_s: np.ndarray) -> None:
+                  TG: np.ndarray, TS: np.ndarray, ring: np.ndarray, scratch: np.ndarray) -> None:
     """After the global sweeps: one more sweep over the nodes (from ``n_fixed`` on) of the triangles still
     badly shaped (``REPAIR_GAMMA``, ``REPAIR_ANGLE_MARGIN``; ``TG`` / ``TS`` current), then Delaunay flips
     around the moved ones."""
@@ -387,8 +385,7 @@ def _repair_sweep(ws: Workspace, n_fixed: int, n_points: int, relaxation: float,
     if count == 0:
         return
     _, moved, _, n_stack = K.smooth_pass(ws.P, ws.T, ws.N, ws.VT, n_fixed, n_points, nodes, count, relaxation,
-                                         sin2_min, SMOOTH_GAMMA_FLOOR, ring, 256, ws.STK, TG, TS, scratch_g,
-                                         scratch_s)
+                                         sin2_min, SMOOTH_GAMMA_FLOOR, ring, 256, ws.STK, TG, TS, scratch)
     if moved == 0:
         return
     if n_stack >= ws.STK.shape[0]:

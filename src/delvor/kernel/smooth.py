@@ -97,21 +97,9 @@ def _cache_shape(P, T, t, TG, TS):
     TS[t] = sa
 
 
-@jit(inline="always")
-def _moved_shape(P, T, t, k, x, y):
-    """``shape_measures`` of triangle ``t`` with its corner ``k`` at (x, y), corners in the triangle's own
-    order: the same floating-point operations as ``cache_shapes`` once the node is there, so the cached
-    shapes a pass keeps equal the ones a new cache would compute."""
-    a, b, c = T[t, 0], T[t, 1], T[t, 2]
-    ax, ay = (x, y) if k == 0 else (P[a, 0], P[a, 1])
-    bx, by = (x, y) if k == 1 else (P[b, 0], P[b, 1])
-    cx, cy = (x, y) if k == 2 else (P[c, 0], P[c, 1])
-    return shape_measures(ax, ay, bx, by, cx, cy)
-
-
 @jit
 def smooth_pass(P, T, N, VT, n_fixed, n_points, NODES, n_nodes, relax, sin2_floor, gamma_floor, RING, limit, STK,
-                TG, TS, NG, NS):
+                TG, TS, W):
     """One sweep of eq. (10) over the interior nodes ``n_fixed .. n_points - 1`` (with ``n_nodes >= 0``,
     over ``NODES[:n_nodes]`` only, in that order); returns (status, nodes moved, max move, stack).
 
@@ -120,7 +108,8 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, NODES, n_nodes, relax, sin2_floo
     the angle whose sin^2 is ``sin2_floor``); ``gamma_floor = 1`` keeps the worst gamma from dropping at
     all. ``TG`` / ``TS`` hold every triangle's gamma and sin^2(smallest angle) (see ``cache_shapes``)
     and are kept current as nodes move (to the bit: a pass leaves them as ``cache_shapes`` would compute
-    them); ``NG`` / ``NS`` (as long as ``RING``) are scratch for the measures at the trial position.
+    them). ``W`` (8 rows, as long as ``RING``) is scratch: the corners of the triangles around the node,
+    in each triangle's own order, then their gamma and sin^2 at the trial position.
 
     The triangles around the moved nodes are written to ``STK`` (with repeats), for the Delaunay flips
     that follow; their count is the fourth value returned.
@@ -147,6 +136,7 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, NODES, n_nodes, relax, sin2_floo
             ax, ay = P[a, 0], P[a, 1]
             bx, by = P[b, 0], P[b, 1]
             cx, cy = P[c, 0], P[c, 1]
+            W[0, q], W[1, q], W[2, q], W[3, q], W[4, q], W[5, q] = ax, ay, bx, by, cx, cy
             ai = 0.5 * ((bx - ax) * (cy - ay) - (by - ay) * (cx - ax))  # a_i
             area += ai
             sx += ai * (ax + bx + cx) / 3.0  # a_i * PX^i
@@ -159,29 +149,28 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, NODES, n_nodes, relax, sin2_floo
         yb = sy / area
         xn = (1.0 - relax) * x0 + relax * xb  # eq. (10)
         yn = (1.0 - relax) * y0 + relax * yb
-        # accept only if no triangle inverts and the worst shape around v stays above both limits: the
-        # first triangle that inverts or falls below either rejects the move (the exact orientation is
-        # asked only when the floating-point one is not certain: rarely, as a triangle that keeps gamma
-        # above the limit is far from flat)
+        # accept only if no triangle inverts and the worst shape around v stays above both limits. Every
+        # triangle is measured at the trial position (no early exit: the loop has no branch to mispredict,
+        # and a move is taken more often than not); the exact orientation is asked only for a triangle
+        # whose floating-point one is not certain: rarely, as a triangle that keeps gamma above the limit
+        # is far from flat
         gamma_limit = min(worst, gamma_floor)
         angle_limit = min(worst_angle, sin2_floor)
-        ok = True
         for q in range(n):
-            t = RING[q] >> 2
             k = RING[q] & 3
-            g, sa, certain = _moved_shape(P, T, t, k, xn, yn)
-            if g < gamma_limit or sa < angle_limit:
-                ok = False
-                break
-            if not certain:
-                a = T[t, nxt(k)]
-                b = T[t, prv(k)]
-                if orient2d(xn, yn, P[a, 0], P[a, 1], P[b, 0], P[b, 1]) <= 0.0:
-                    ok = False
-                    break
-            NG[q] = g
-            NS[q] = sa
-        if not ok:
+            W[2 * k, q] = xn
+            W[2 * k + 1, q] = yn
+        low = False
+        uncertain = False
+        for q in range(n):
+            g, sa, certain = shape_measures(W[0, q], W[1, q], W[2, q], W[3, q], W[4, q], W[5, q])
+            W[6, q] = g
+            W[7, q] = sa
+            low |= (g < gamma_limit) | (sa < angle_limit)
+            uncertain |= not certain
+        if low:
+            continue
+        if uncertain and _inverts(P, T, RING, n, xn, yn, W):
             continue
         d = math.sqrt((xn - x0) ** 2 + (yn - y0) ** 2)
         if d > max_move:
@@ -191,12 +180,29 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, NODES, n_nodes, relax, sin2_floo
         moved += 1
         for q in range(n):
             t = RING[q] >> 2
-            TG[t] = NG[q]
-            TS[t] = NS[q]
+            TG[t] = W[6, q]
+            TS[t] = W[7, q]
             if n_stack < STK.shape[0]:
                 STK[n_stack] = t
                 n_stack += 1
     return OK, moved, max_move, n_stack
+
+
+@jit(internal=True)
+def _inverts(P, T, RING, n, x, y, W):
+    """Whether a triangle around the node, its corners in ``W``, inverts with the node at (x, y): the exact
+    ``orient2d`` for each one whose floating-point orientation is not certainly positive."""
+    for q in range(n):
+        _, _, certain = shape_measures(W[0, q], W[1, q], W[2, q], W[3, q], W[4, q], W[5, q])
+        if certain:
+            continue
+        t = RING[q] >> 2
+        k = RING[q] & 3
+        a = T[t, nxt(k)]
+        b = T[t, prv(k)]
+        if orient2d(x, y, P[a, 0], P[a, 1], P[b, 0], P[b, 1]) <= 0.0:
+            return True
+    return False
 
 
 @jit
