@@ -375,6 +375,10 @@ def main(argv=None) -> int:
     load_start = _loadavg()
     args.source = source_state()
     tmp = Path(tempfile.mkdtemp(prefix="delvor-bench-cad-"))
+    if any(m.startswith("delvor") for m in meshers):
+        # every kernel into numba's cache first, so that a first call is a cache load, not a compilation
+        subprocess.run([sys.executable, "-c", "from delvor.precompile import compile_kernels; compile_kernels(0)"],
+                       check=True, timeout=args.timeout)
     rows = []
     for case in cases:
         results = {}
@@ -420,7 +424,8 @@ def report(args, argv, meshers, rows) -> str:
         PROBE_NOTE,
         f"- time: one fresh process per mesher and case, the part built (or read) before timing; median of "
         f"{args.repeat} calls. delvor: wall time of `delvor.mesh(part, size)`, after a first call reported apart "
-        "(numba compilation or cache load). Gmsh: `generate(2)` alone, Frontal-Delaunay, one thread, "
+        "(loading the kernels from numba's cache, which the driver fills first with "
+        "`delvor.precompile.compile_kernels`). Gmsh: `generate(2)` alone, Frontal-Delaunay, one thread, "
         "`Mesh.MeshSizeMin = Max = size`, only the surfaces of type `Plane` visible with `Mesh.MeshOnlyVisible`",
         "- `delvor` uses the defaults (curvature 15°, local feature size, grading 1.25 from short edges); "
         "`delvor-uniform` passes `feature=0, curvature=None`",
