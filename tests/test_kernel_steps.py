@@ -298,6 +298,31 @@ def test_spatial_renumbering_keeps_the_mesh_and_orders_nodes_along_the_hilbert_c
     assert np.array_equal(ws.H[:n][np.lexsort(P.T)], m.node_size[np.lexsort(m.points.T)])
 
 
+def test_the_insertion_order_is_numpys_seeded_permutation_however_often_it_is_asked():
+    """The random part of the insertion order is ``np.random.default_rng(seed).permutation(n)``, the same
+    at every call (the permutations of small boundaries are kept, read-only), for kept and larger n and
+    in another thread; a kept one cannot be changed by a caller."""
+    import threading
+
+    from delvor.kernel.locate import _KEEP_UP_TO, _permutation
+
+    cases = [(0, 14), (0, 15), (7, 14), (0, 1), (0, 0), (3, _KEEP_UP_TO), (3, _KEEP_UP_TO + 1), (0, 14)]
+    for _ in range(3):
+        for seed, n in cases:
+            got = _permutation(seed, n)
+            assert np.array_equal(got, np.random.default_rng(seed).permutation(n)) and not got.flags.writeable
+    with pytest.raises(ValueError):
+        _permutation(0, 14)[0] = 1
+    other = []
+    worker = threading.Thread(target=lambda: other.append(_permutation(7, 14)))
+    worker.start()
+    worker.join()
+    assert np.array_equal(other[0], np.random.default_rng(7).permutation(14))
+    pts = np.random.default_rng(2).random((100, 2))
+    assert np.array_equal(insertion_order(pts, 5), insertion_order(pts.copy(), 5))
+    assert sorted(insertion_order(pts, 5).tolist()) == list(range(100))
+
+
 def test_hilbert_keys_four_levels_at_a_time_follow_the_level_by_level_rule():
     """The kernel's table-driven Hilbert index equals the rule applied one level at a time, on random cells,
     the grid's corners and edges, and the cells where each level's quadrant changes; and it is a Hilbert

@@ -39,13 +39,16 @@ class SizeField:
 
     def at(self, xy: np.ndarray) -> np.ndarray:
         """Size at points (n, 2) (explicit fields only)."""
-        # writable as well as contiguous: numba types a read-only array apart and would compile the
-        # kernel a second time for one (a Mesh2D's arrays are read-only)
-        xy = np.require(np.asarray(xy, dtype=np.float64).reshape(-1, 2), requirements=["C", "W"])
+        xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
         if self.G.shape == (1, 1):  # a uniform size: nothing to interpolate (and no kernel to compile)
             out = np.empty(len(xy))
             out.fill(self.G[0, 0])
             return out
+        # writable as well as contiguous: numba types a read-only array apart and would compile the
+        # kernel a second time for one (a Mesh2D's arrays are read-only); the flags read in a fraction of
+        # np.require's time, which a CAD face pays twice
+        if not (xy.flags.c_contiguous and xy.flags.writeable):
+            xy = np.array(xy, dtype=np.float64, order="C")
         from .kernel.sizing_kernel import grid_sizes
 
         out = np.empty(len(xy))

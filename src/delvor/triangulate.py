@@ -293,7 +293,7 @@ def triangulate(
                                                            ws.STK, TG, TS, scratch)
             if it % 2 == 1 or it == smooth_iterations - 1 or moved == 0:
                 flips = _lawson_all(ws, ws.CA)
-                if moved > 0 and flips > 0:
+                if flips > 0:  # the flipped triangles' shapes, for the next sweep or the repair sweep
                     listed = 2 * flips if 2 * flips < ws.CA.shape[0] else -1  # all, if the list overflowed
                     K.cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, ws.CA, listed)
             if moved == 0:

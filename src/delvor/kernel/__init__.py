@@ -51,6 +51,7 @@ section 6: smoothing, eqs. (9)-(10)            ``smooth.smooth_pass``
 (not in the paper) segment recovery            ``constrain.recover_segments``
 (not in the paper) Delaunay restoration        ``constrain.lawson``
 (not in the paper) frontal placement           ``refine.frontal_node``
+(not in the paper) smoothing's repair sweep    ``smooth.repair_nodes``, ``smooth.smooth_pass``
 =============================================  ==============================================
 
 ``docs/paper_map.md`` lists the test that checks each row.

@@ -167,14 +167,24 @@ def radix_argsort32(keys):
 
 
 _GENERATORS = threading.local()
+#: permutations of up to this many points are kept (per thread, by seed and length): a CAD model meshes
+#: many small faces whose boundaries repeat a few node counts, and a permutation is its own first call's
+#: cost again at every face
+_KEEP_UP_TO = 4096
 
 
 def _permutation(seed: int, n: int) -> np.ndarray:
-    """``np.random.default_rng(seed).permutation(n)``, from a generator of this thread reset to the seed's
-    initial state (seeding one costs more than the permutation of a small face's boundary)."""
-    cache = getattr(_GENERATORS, "by_seed", None)
-    if cache is None:
-        cache = _GENERATORS.by_seed = {}
+    """``np.random.default_rng(seed).permutation(n)`` (read-only), from a generator of this thread reset to
+    the seed's initial state (seeding one costs more than the permutation of a small face's boundary)."""
+    local = _GENERATORS
+    kept = getattr(local, "kept", None)
+    if kept is None:
+        kept = local.kept = {}
+        local.by_seed = {}
+    perm = kept.get((seed, n))
+    if perm is not None:
+        return perm
+    cache = local.by_seed
     entry = cache.get(seed)
     if entry is None:
         if len(cache) >= 16:
@@ -183,7 +193,13 @@ def _permutation(seed: int, n: int) -> np.ndarray:
         entry = cache[seed] = (bits, bits.state, np.random.Generator(bits))
     bits, state, generator = entry
     bits.state = state
-    return generator.permutation(n)
+    perm = generator.permutation(n)
+    perm.flags.writeable = False
+    if n <= _KEEP_UP_TO:
+        if len(kept) >= 1024:
+            kept.clear()
+        kept[(seed, n)] = perm
+    return perm
 
 
 def insertion_order(points: np.ndarray, seed: int = 0) -> np.ndarray:
