@@ -558,6 +558,48 @@ def _shape_extremes(ws):
     return TG[live].min(), TS[live].min(), int(bad.sum())
 
 
+def test_flips_after_smoothing_start_from_the_triangles_not_surely_acute_and_decide_the_same():
+    """After an over-relaxed sweep (many sides no longer Delaunay), the flips started from the triangles
+    whose cached gamma does not prove every angle acute give the same mesh as the flips started from every
+    triangle, and the result is Delaunay; the bound is right: a triangle above it has no angle of 90
+    degrees or more (checked on random right, near-right and obtuse triangles)."""
+    import sys
+
+    from delvor.kernel.smooth import cache_shapes, shape_measures, smooth_pass
+
+    tri = sys.modules["delvor.triangulate"]
+    shape = python_callable(shape_measures)
+    rng = np.random.default_rng(3)
+    for _ in range(4000):
+        a = rng.uniform(0.0, 0.5 * math.pi)  # a right or obtuse angle at the origin, the rest random
+        near = rng.random() < 0.5
+        apex = rng.uniform(0.5 * math.pi, 0.5 * math.pi + (0.02 if near else 0.5 * math.pi))
+        r1, r2 = rng.uniform(0.1, 10.0, 2)
+        p = (0.0, 0.0, r1 * math.cos(a), r1 * math.sin(a), r2 * math.cos(a + apex), r2 * math.sin(a + apex))
+        assert shape(*p)[0] <= tri.SURELY_ACUTE_GAMMA
+    m = delvor.triangulate([[(0, 0), (1, 0), (1, 1), (0, 1)]], 0.04, smooth=False)
+    ref = sys.modules["delvor.refine"]
+    sin2 = math.sin(math.radians(30.0)) ** 2
+    results = []
+    for shaped in (False, True):
+        ws = ref._workspace(m.points, m.triangles, m.neighbors, m.node_size, background=False)
+        TG, TS = np.zeros(ws.T.shape[0]), np.zeros(ws.T.shape[0])
+        cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, np.empty(0, np.int64), -1)
+        smooth_pass(ws.P, ws.T, ws.N, ws.VT, m.n_boundary_nodes, m.n_points, np.empty(0, np.int64), -1, 1.6, sin2,
+                    0.8, np.empty(256, np.int64), 256, ws.STK, TG, TS, np.empty((8, 256)))
+        high = int(ws.cnt[1])
+        if shaped:
+            start = int(((ws.T[:high, 0] >= 0) & (TG[:high] <= tri.SURELY_ACUTE_GAMMA)).sum())
+            assert start < 0.5 * m.n_triangles
+            flips = tri._lawson_shaped(ws, TG)
+        else:
+            flips = tri._lawson_all(ws)
+        results.append((flips, ws.T[:high].copy(), ws.N[:high].copy(), ws))
+    (f0, t0, n0, _), (f1, t1, n1, ws) = results
+    assert f0 > 5 and f0 == f1 and np.array_equal(t0, t1) and np.array_equal(n0, n1)
+    assert tri._lawson_all(ws) == 0  # flips from every triangle find nothing left to flip
+
+
 def _near_flat_triangles(rng, n):
     """Triangles at many scales whose third corner is on, or a few ulps off, the line of the other two, in
     both orders; and fat ones, for which the certain answer must come."""

@@ -292,7 +292,7 @@ def triangulate(
                                                            -1, relaxation, sin2_min, SMOOTH_GAMMA_FLOOR, ring, 256,
                                                            ws.STK, TG, TS, scratch)
             if it % 2 == 1 or it == smooth_iterations - 1 or moved == 0:
-                flips = _lawson_all(ws, ws.CA)
+                flips = _lawson_shaped(ws, TG, ws.CA)
                 if flips > 0:  # the flipped triangles' shapes, for the next sweep or the repair sweep
                     listed = 2 * flips if 2 * flips < ws.CA.shape[0] else -1  # all, if the list overflowed
                     K.cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, ws.CA, listed)
@@ -392,6 +392,23 @@ def _repair_sweep(ws: Workspace, n_fixed: int, n_points: int, relaxation: float,
         _lawson_all(ws)  # the moved nodes' stars did not all fit on the stack: flip everywhere
     else:
         _lawson(ws, n_stack)
+
+
+#: a triangle with gamma above this has every angle below 90 degrees (gamma = 8 sin(A/2) sin(B/2) sin(C/2)
+#: is at most 0.8285 once an angle reaches 90, at 90-45-45): a side between two such triangles faces two
+#: acute angles, whose sum is below 180 degrees, so it is locally Delaunay
+SURELY_ACUTE_GAMMA = 0.85
+
+
+def _lawson_shaped(ws: Workspace, TG: np.ndarray, flipped: np.ndarray = _NO_RECORD) -> int:
+    """``_lawson_all`` when ``TG`` holds every live triangle's gamma (the smoothing's cache): the flips start
+    from the triangles that are not surely acute only. Every side that may fail the empty-circle test has
+    such a triangle on one side, which tests it; a side between two surely acute ones passes (the flips
+    decide the same as from every triangle)."""
+    high = int(ws.cnt[1])
+    start = np.flatnonzero((ws.T[:high, 0] >= 0) & (TG[:high] <= SURELY_ACUTE_GAMMA))
+    ws.STK[: len(start)] = start
+    return _lawson(ws, len(start), flipped)
 
 
 def _lawson_all(ws: Workspace, flipped: np.ndarray = _NO_RECORD) -> int:
