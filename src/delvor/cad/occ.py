@@ -259,15 +259,20 @@ _CURVE_NAMES = {
 }
 
 
+# looked up by the enums' integer values: hashing a pybind11 enum costs about 2.5 us, reading its ``value`` 0.4
+_SURFACE_BY_VALUE = {k.value: name for k, name in _SURFACE_NAMES.items()}
+_CURVE_BY_VALUE = {k.value: name for k, name in _CURVE_NAMES.items()}
+
+
 def surface_type(face) -> str:
     """``"plane"``, ``"cylinder"``, ``"bspline"``, ... (a B-spline or Bezier surface that is flat counts as
     ``"plane"`` only if OCCT says so: delvor never guesses planarity from a tolerance). The adaptor is made
     without the face's UV bounds: the type does not depend on them."""
-    return _SURFACE_NAMES.get(BRepAdaptor_Surface(face, False).GetType(), "other")
+    return _SURFACE_BY_VALUE.get(BRepAdaptor_Surface(face, False).GetType().value, "other")
 
 
 def curve_type(adaptor) -> str:
-    return _CURVE_NAMES.get(adaptor.GetType(), "other")
+    return _CURVE_BY_VALUE.get(adaptor.GetType().value, "other")
 
 
 def is_degenerated(edge) -> bool:
