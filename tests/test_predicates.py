@@ -464,6 +464,43 @@ def test_overflow_and_mixed_extremes_take_the_integer_stage():
 # the exact path is exercised, and the exact stages are right on their own
 
 
+@pytest.mark.parametrize("exp2", [-190, -100, -40, -1, 0, 1, 40, 100, 190])
+def test_the_double_double_stage_decides_only_with_the_exact_sign(exp2):
+    """The double-double stage of incircle against ``Fraction``: on rounded points of circles (nearly
+    cocircular, which the filter cannot decide), their last-bit neighbours and exactly cocircular integer
+    points, at scales 2**-190 .. 2**190 and far from the origin, every value it decides has the exact
+    sign; it decides nearly all of the rounded ones and none of the exact ones (those are 0, for the
+    expansion stage); differences outside its range it leaves alone."""
+    dd = python_callable(pr._incircle_double_double)
+    rng = random.Random(exp2 + 500)
+    s = 2.0**exp2
+    decided = tried = 0
+    for _ in range(400):
+        cx0, cy0 = rng.uniform(-10, 10) * s, rng.uniform(-10, 10) * s
+        if rng.random() < 0.3:
+            cx0 += s * 2.0**30  # far from the origin: the differences lose their low bits to rounding
+        r = rng.uniform(0.01, 10) * s
+        angles = sorted(rng.uniform(0, 2 * math.pi) for _ in range(4))
+        p = [(cx0 + r * math.cos(t), cy0 + r * math.sin(t)) for t in angles]
+        for q in (p, p[:3] + [(ulps(p[3][0], 1), p[3][1])], p[:3] + [(p[3][0], ulps(p[3][1], -2))]):
+            args = [c for xy in q for c in xy]
+            ok, value = dd(*args)
+            tried += 1
+            if ok:
+                decided += 1
+                assert sgn(value) == sgn(exact_incircle(*args)) != 0, args
+    assert decided > 0.99 * tried
+    for a, b in ((3, 4), (5, 12), (8, 15), (20, 21)):  # Pythagorean: (+-a, +-b) and (+-b, +-a) on one circle
+        c = math.hypot(a, b)
+        pts = [(a * s, b * s), (-b * s, a * s), (-a * s, -b * s), (b * s, -a * s), (c * s, 0.0)]
+        for quad in ((0, 1, 2, 3), (0, 1, 2, 4), (4, 1, 3, 0)):
+            args = [v for k in quad for v in pts[k]]
+            assert exact_incircle(*args) == 0
+            assert dd(*args) == (False, 0.0)
+    out = [0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 2.0**-250, 2.0**-250]  # differences below the stage's range
+    assert dd(*out) == (False, 0.0)
+
+
 def test_exact_path_is_exercised_and_right():
     """Adversarial inputs where the naive formulas give the wrong sign; the predicates get all of them."""
     rng = random.Random(2024)

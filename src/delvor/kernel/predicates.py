@@ -20,7 +20,9 @@ The value returned is the determinant
 the sign of the determinant evaluated in exact rational arithmetic on the given doubles, for every finite
 double input: there is no restriction of range. Consequently the sign does not depend on scale or
 translation except where exact arithmetic says so. The MAGNITUDE is approximate: a few ulps when the
-floating-point filter decides; otherwise the exact value rounded to about one ulp, saturating to
+floating-point filter decides; for ``incircle`` decided by the double-double stage, within a sixth of
+the value (its error bound is a sixth of the smallest value it answers); otherwise the exact value
+rounded to about one ulp, saturating to
 +-inf when the exact value exceeds the double range and to +-5e-324 (the smallest subnormal, never 0.0)
 when it is nonzero but below it. Inputs are converted to float64; non-finite inputs give NaN.
 
@@ -33,6 +35,11 @@ Evaluation in three stages, each exact where it answers:
    It decides whenever the inputs are not nearly degenerate and the determinant terms stay within the
    normal range: for ``orient2d`` when the coordinate differences are roughly within 1e-150 .. 1e150,
    for ``incircle`` roughly within 1e-75 .. 1e75 (degree four). Outside that range stage 2 answers.
+   For ``incircle`` a **double-double** evaluation comes next (:func:`_incircle_double_double`): from
+   the exact differences, with an error bound of about 40 eps**2 times the permanent, it decides the
+   nearly cocircular inputs the filter leaves (rounded points of one circle, which CAD arcs and the
+   holes of a plate give the boundary triangulation by the hundred) in about a tenth of stage 2's time;
+   exactly cocircular ones go on to stage 2.
 2. **Exact expansion arithmetic** (Shewchuk's expansions, Dekker splitting, no fma): the coordinate
    differences are formed exactly as two-term expansions with ``two_diff`` from the raw coordinates,
    multiplied out with ``scale_expansion``, summed with zero-eliminating ``grow_expansion`` and shortened
@@ -556,6 +563,95 @@ def _exactly_collinear(ax, ay, bx, by, cx, cy):
     return p == q and e == f
 
 
+# The double-double stage of incircle: differences of at most this magnitude (or exactly zero) keep every
+# product, lift and term of the determinant, and their low parts, far from overflow and underflow.
+_DD_LO = 2.0**-200
+_DD_HI = 2.0**200
+# |double-double determinant - exact determinant| <= about 40 eps**2 times the permanent (see
+# _incircle_double_double)
+_DD_COEF = 256.0 * _EPS * _EPS
+
+
+@jit(internal=True)
+def _dd_add(xh, xl, yh, yl):
+    """The sum of two double-double numbers, relative error at most 3 eps**2 (AccurateDWPlusDW of Joldes,
+    Muller and Popescu, "Tight and rigorous error bounds for basic building blocks of double-word
+    arithmetic", ACM TOMS 44 (2017), algorithm 6)."""
+    sh, sl = _two_sum(xh, yh)
+    th, tl = _two_sum(xl, yl)
+    c = sl + th
+    vh, vl = _fast_two_sum(sh, c)
+    w = tl + vl
+    return _fast_two_sum(vh, w)
+
+
+@jit(internal=True)
+def _dd_mul(xh, xl, yh, yl):
+    """The product of two double-double numbers without a fused multiply-add, relative error at most
+    7 eps**2 (DWTimesDW1, algorithm 10 of the same paper)."""
+    ch, l1 = _two_product(xh, yh)
+    cl2 = xh * yl + xl * yh
+    return _fast_two_sum(ch, l1 + cl2)
+
+
+@jit(internal=True)
+def _incircle_double_double(ax, ay, bx, by, cx, cy, dx, dy):
+    """(decided, value): the incircle determinant in double-double arithmetic from the exact differences,
+    when that decides its sign; else (False, 0.0), and the expansion stage decides.
+
+    Notes
+    -----
+    The differences are exact double-doubles (``_two_diff``). Each 2 x 2 minor ``p - q`` is off by at
+    most (7 + 3) eps**2 times ``|p| + |q|`` (two products, one sum), each lift by (7 + 3) eps**2 of
+    itself, each term ``lift * minor`` by 7 + 10 + 10 eps**2 times ``lift * (|p| + |q|)``, and the two
+    sums add 3 eps**2 of the permanent each: under 40 eps**2 times the permanent in all, to first order
+    (``_DD_COEF`` allows six times that, which also covers the rounding of the computed permanent).
+    Nearly cocircular points, whose determinant the filter cannot tell from its rounding error (about
+    eps times the permanent), are decided here; exactly cocircular ones go on to the expansion stage.
+    Only differences within ``_DD_LO .. _DD_HI`` (or zero) are taken, so that no product overflows or
+    underflows enough to matter.
+    """
+    adx, adxt = _two_diff(ax, dx)
+    ady, adyt = _two_diff(ay, dy)
+    bdx, bdxt = _two_diff(bx, dx)
+    bdy, bdyt = _two_diff(by, dy)
+    cdx, cdxt = _two_diff(cx, dx)
+    cdy, cdyt = _two_diff(cy, dy)
+    for d in (adx, ady, bdx, bdy, cdx, cdy):
+        if d != 0.0 and not (_DD_LO <= abs(d) <= _DD_HI):
+            return False, 0.0
+    p1h, p1l = _dd_mul(bdx, bdxt, cdy, cdyt)
+    q1h, q1l = _dd_mul(cdx, cdxt, bdy, bdyt)
+    p2h, p2l = _dd_mul(cdx, cdxt, ady, adyt)
+    q2h, q2l = _dd_mul(adx, adxt, cdy, cdyt)
+    p3h, p3l = _dd_mul(adx, adxt, bdy, bdyt)
+    q3h, q3l = _dd_mul(bdx, bdxt, ady, adyt)
+    m1h, m1l = _dd_add(p1h, p1l, -q1h, -q1l)
+    m2h, m2l = _dd_add(p2h, p2l, -q2h, -q2l)
+    m3h, m3l = _dd_add(p3h, p3l, -q3h, -q3l)
+    xh, xl = _dd_mul(adx, adxt, adx, adxt)
+    yh, yl = _dd_mul(ady, adyt, ady, adyt)
+    l1h, l1l = _dd_add(xh, xl, yh, yl)
+    xh, xl = _dd_mul(bdx, bdxt, bdx, bdxt)
+    yh, yl = _dd_mul(bdy, bdyt, bdy, bdyt)
+    l2h, l2l = _dd_add(xh, xl, yh, yl)
+    xh, xl = _dd_mul(cdx, cdxt, cdx, cdxt)
+    yh, yl = _dd_mul(cdy, cdyt, cdy, cdyt)
+    l3h, l3l = _dd_add(xh, xl, yh, yl)
+    t1h, t1l = _dd_mul(l1h, l1l, m1h, m1l)
+    t2h, t2l = _dd_mul(l2h, l2l, m2h, m2l)
+    t3h, t3l = _dd_mul(l3h, l3l, m3h, m3l)
+    sh, sl = _dd_add(t1h, t1l, t2h, t2l)
+    det, _ = _dd_add(sh, sl, t3h, t3l)
+    permanent = (
+        (abs(p1h) + abs(q1h)) * l1h + (abs(p2h) + abs(q2h)) * l2h + (abs(p3h) + abs(q3h)) * l3h
+    )
+    bound = _DD_COEF * permanent
+    if permanent > 0.0 and (det > bound or -det > bound):
+        return True, det
+    return False, 0.0
+
+
 def _orient2d_stage2(ax, ay, bx, by, cx, cy):
     if _exactly_collinear(ax, ay, bx, by, cx, cy):
         return 0.0
@@ -563,6 +659,10 @@ def _orient2d_stage2(ax, ay, bx, by, cx, cy):
 
 
 def _incircle_stage2(ax, ay, bx, by, cx, cy, dx, dy):
+    if math.isfinite(ax + ay + bx + by + cx + cy + dx + dy):
+        decided, det = _incircle_double_double(ax, ay, bx, by, cx, cy, dx, dy)
+        if decided:
+            return det
     return _incircle_exact(ax, ay, bx, by, cx, cy, dx, dy)
 
 
