@@ -151,8 +151,8 @@ def triangulate(
         The spacing factor for elements refined only for their shape (a smaller factor lets a bad element
         be split next to a close node).
     smooth, smooth_iterations, relaxation
-        Barycentric smoothing (eqs. 9-10): on/off, global sweeps (each followed by one more over the nodes
-        of the triangles still badly shaped), relaxation factor gamma.
+        Barycentric smoothing (eqs. 9-10): on/off, global sweeps (after them, one more over the nodes of
+        the triangles still badly shaped), relaxation factor gamma.
     max_points
         Guard: a size that would need more nodes fails fast with :class:`delvor.TooManyPoints`.
     refine
