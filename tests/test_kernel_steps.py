@@ -301,10 +301,11 @@ def test_spatial_renumbering_keeps_the_mesh_and_orders_nodes_along_the_hilbert_c
 def test_the_insertion_order_is_numpys_seeded_permutation_however_often_it_is_asked():
     """The random part of the insertion order is ``np.random.default_rng(seed).permutation(n)``, the same
     at every call (the permutations of small boundaries are kept, read-only), for kept and larger n and
-    in another thread; a kept one cannot be changed by a caller."""
+    in another thread; a kept one cannot be changed by a caller; no more than ``_KEEP_COUNT`` are kept."""
     import threading
 
-    from delvor.kernel.locate import _KEEP_UP_TO, _permutation
+    from delvor.kernel import locate as loc
+    from delvor.kernel.locate import _KEEP_COUNT, _KEEP_UP_TO, _permutation
 
     cases = [(0, 14), (0, 15), (7, 14), (0, 1), (0, 0), (3, _KEEP_UP_TO), (3, _KEEP_UP_TO + 1), (0, 14)]
     for _ in range(3):
@@ -318,6 +319,9 @@ def test_the_insertion_order_is_numpys_seeded_permutation_however_often_it_is_as
     worker.start()
     worker.join()
     assert np.array_equal(other[0], np.random.default_rng(7).permutation(14))
+    for n in range(2 * _KEEP_COUNT):  # the kept ones stay few
+        _permutation(1, n)
+        assert len(loc._GENERATORS.kept) <= _KEEP_COUNT
     pts = np.random.default_rng(2).random((100, 2))
     assert np.array_equal(insertion_order(pts, 5), insertion_order(pts.copy(), 5))
     assert sorted(insertion_order(pts, 5).tolist()) == list(range(100))

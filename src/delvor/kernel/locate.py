@@ -167,10 +167,11 @@ def radix_argsort32(keys):
 
 
 _GENERATORS = threading.local()
-#: permutations of up to this many points are kept (per thread, by seed and length): a CAD model meshes
-#: many small faces whose boundaries repeat a few node counts, and a permutation is its own first call's
-#: cost again at every face
-_KEEP_UP_TO = 4096
+#: permutations of up to this many points are kept (per thread, by seed and length, at most
+#: ``_KEEP_COUNT`` of them: 2 MiB at most): a CAD model meshes many small faces whose boundaries repeat a
+#: few node counts, and resetting the generator costs a small face more than its permutation
+_KEEP_UP_TO = 1024
+_KEEP_COUNT = 256
 
 
 def _permutation(seed: int, n: int) -> np.ndarray:
@@ -196,7 +197,7 @@ def _permutation(seed: int, n: int) -> np.ndarray:
     perm = generator.permutation(n)
     perm.flags.writeable = False
     if n <= _KEEP_UP_TO:
-        if len(kept) >= 1024:
+        if len(kept) >= _KEEP_COUNT:
             kept.clear()
         kept[(seed, n)] = perm
     return perm
