@@ -292,6 +292,13 @@ def prepare(mesher, case):
     raise ValueError(f"unknown mesher {mesher!r}")
 
 
+def fill_numba_cache(timeout: float) -> None:
+    """Every delvor kernel into numba's cache (``delvor.precompile.compile_kernels``, in a fresh process),
+    so that no timed worker compiles."""
+    subprocess.run([sys.executable, "-c", "from delvor.precompile import compile_kernels; compile_kernels(0)"],
+                   check=True, timeout=timeout)
+
+
 def maxrss_bytes() -> int:
     """Peak resident memory of this process.
 
@@ -556,10 +563,9 @@ def main(argv=None) -> int:
     args.source = source_state()
     tmp = Path(tempfile.mkdtemp(prefix="delvor-bench-"))
     if "delvor" in meshers:
-        # every kernel into numba's cache first: with the cache empty, the baseline's warm-up call and the
-        # first worker of each kind of domain would compile, and their peak memory be the compilation's
-        subprocess.run([sys.executable, "-c", "from delvor.precompile import compile_kernels; compile_kernels(0)"],
-                       check=True, timeout=args.timeout)
+        # with the cache empty, the baseline's warm-up call and the first worker of each kind of domain
+        # would compile, and their peak memory be the compilation's
+        fill_numba_cache(args.timeout)
     # baselines: the same imports and preparation on a tiny case, no timed meshing
     tiny = dict(name="tiny", loops=[[[0, 0], [1, 0], [1, 1], [0, 1]]], size=0.5)
     (tmp / "tiny.json").write_text(json.dumps(tiny))

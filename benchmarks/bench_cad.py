@@ -39,7 +39,17 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_2d import PROBE_NOTE, fmt, load_note, machine, machine_probe, maxrss_bytes, probe_cell, source_state
+from bench_2d import (
+    PROBE_NOTE,
+    fill_numba_cache,
+    fmt,
+    load_note,
+    machine,
+    machine_probe,
+    maxrss_bytes,
+    probe_cell,
+    source_state,
+)
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
@@ -376,9 +386,7 @@ def main(argv=None) -> int:
     args.source = source_state()
     tmp = Path(tempfile.mkdtemp(prefix="delvor-bench-cad-"))
     if any(m.startswith("delvor") for m in meshers):
-        # every kernel into numba's cache first, so that a first call is a cache load, not a compilation
-        subprocess.run([sys.executable, "-c", "from delvor.precompile import compile_kernels; compile_kernels(0)"],
-                       check=True, timeout=args.timeout)
+        fill_numba_cache(args.timeout)  # a first call is then a cache load, not a compilation
     rows = []
     for case in cases:
         results = {}

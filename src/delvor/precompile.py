@@ -342,11 +342,13 @@ def record(path: Path) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         env = dict(os.environ, NUMBA_CACHE_DIR=str(Path(tmp) / "numba"))
         out = Path(tmp) / "out.json"
-        for step in ("_compile_times()", "_entry_points_after_workloads()"):
+
+        def run(step: str):
             subprocess.run([*_python(_STEP.format(step)), str(out)], env=env, check=True)
-            if step.startswith("_compile"):
-                times = json.loads(out.read_text())
-        found = json.loads(out.read_text())
+            return json.loads(out.read_text())
+
+        times = run("_compile_times()")  # the cache empty
+        found = run("_entry_points_after_workloads()")  # the cache the first run filled
     _write(path, found, times)
     return found
 

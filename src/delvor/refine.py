@@ -338,7 +338,7 @@ class _Refinement:
         """Eqs. (9)-(10) over the new nodes, each pass followed by Delaunay flips around the moved ones, then
         the repair sweep over those of them around triangles still badly shaped."""
         from .kernel.smooth import cache_star_shapes, smooth_pass
-        from .triangulate import _EVERY_NODE, _lawson, _lawson_all, _repair_sweep
+        from .triangulate import _EVERY_NODE, _lawson_around_moves, _repair_sweep
 
         ws, n_old = self.ws, self.n_old
         if ws.cnt[0] <= n_old:
@@ -352,10 +352,7 @@ class _Refinement:
             _, moved, _, n_stack = smooth_pass(ws.P, ws.T, ws.N, ws.VT, n_old, int(ws.cnt[0]), _EVERY_NODE, -1,
                                                RELAXATION, self.sin2, SMOOTH_GAMMA_FLOOR, ring, 256, ws.STK, TG, TS,
                                                scratch)
-            if n_stack >= ws.STK.shape[0]:
-                _lawson_all(ws)  # the moved nodes' stars did not all fit on the stack: flip everywhere
-            else:
-                _lawson(ws, n_stack)
+            _lawson_around_moves(ws, n_stack)
             if moved == 0:
                 return
         # the repair sweep reads the shapes of the triangles around the new nodes only (the others' corners

@@ -386,12 +386,16 @@ def _repair_sweep(ws: Workspace, n_fixed: int, n_points: int, relaxation: float,
         return
     _, moved, _, n_stack = K.smooth_pass(ws.P, ws.T, ws.N, ws.VT, n_fixed, n_points, nodes, count, relaxation,
                                          sin2_min, SMOOTH_GAMMA_FLOOR, ring, 256, ws.STK, TG, TS, scratch)
-    if moved == 0:
-        return
+    if moved > 0:
+        _lawson_around_moves(ws, n_stack)
+
+
+def _lawson_around_moves(ws: Workspace, n_stack: int) -> int:
+    """Delaunay flips from the triangles a smoothing pass listed around its moved nodes (``ws.STK``), or from
+    every triangle when they did not all fit on the stack."""
     if n_stack >= ws.STK.shape[0]:
-        _lawson_all(ws)  # the moved nodes' stars did not all fit on the stack: flip everywhere
-    else:
-        _lawson(ws, n_stack)
+        return _lawson_all(ws)
+    return _lawson(ws, n_stack)
 
 
 #: a triangle with gamma above this has every angle below 90 degrees (gamma = 8 sin(A/2) sin(B/2) sin(C/2)
