@@ -104,6 +104,43 @@ def test_remeshing_block_holds_exactly_the_circumcircles_containing_the_node():
         assert block == brute
 
 
+def test_the_block_stamps_start_again_before_they_leave_int32_and_nothing_else_changes():
+    rng = np.random.default_rng(11)
+    pts = rng.random((300, 2))
+    meshes = []
+    for stamp in (0, insert._MAX_STAMP - 40):
+        ws = Workspace(300, 400)
+        ws.P[:300] = pts
+        # the state of a long run: the counter near the end of int32, old stamps all over MARK
+        ws.cnt[insert.CNT_STAMP] = stamp
+        ws.MARK[:] = stamp if stamp else 0
+        status, _ = boundary_triangulation(*ws.insert_args, 300, insertion_order(pts), 10**6)
+        assert status == topo.OK
+        assert 0 < ws.cnt[insert.CNT_STAMP] <= insert._MAX_STAMP
+        meshes.append(ws.T[ws.live_triangles()].copy())
+    # 300 blocks from 40 below the limit: the stamps wrapped once, and the triangulation is the same
+    assert ws.cnt[insert.CNT_STAMP] < 300
+    assert np.array_equal(meshes[0], meshes[1])
+
+
+def test_klm_and_next_share_one_int32_row_and_grow_together():
+    ws = Workspace(3, 8)
+    assert ws.T.dtype == ws.N.dtype == ws.VT.dtype == ws.MARK.dtype == ws.Q.dtype == np.int32
+    assert ws.T.base is ws.N.base and ws.T.base.shape == (ws.T.shape[0], 6)
+    ws.T[:2] = [[0, 1, 2], [2, 1, 3]]
+    ws.N[:2] = [[-1, 1, -1], [0, -1, -1]]
+    cap = ws.T.shape[0]
+    ws.grow_triangles()
+    assert ws.T.shape[0] > cap and ws.T.base is ws.N.base
+    assert ws.T[:2].tolist() == [[0, 1, 2], [2, 1, 3]] and ws.N[:2].tolist() == [[-1, 1, -1], [0, -1, -1]]
+    assert (ws.T[2:] == -1).all() and (ws.N[2:] == -1).all()
+
+
+def test_a_mesh_beyond_int32_numbering_is_refused_before_anything_is_allocated():
+    with pytest.raises(delvor.TooManyPoints, match="int32"):
+        Workspace(0, 2**30)
+
+
 def test_boundary_triangulation_of_random_points_matches_scipy_delaunay():
     scipy_spatial = pytest.importorskip("scipy.spatial")
     rng = np.random.default_rng(5)

@@ -28,6 +28,8 @@ CNT_FREE = 2
 CNT_STAMP = 3
 CNT_LIVE = 4
 CNT_SIZE = 8
+# MARK holds +-stamp in int32
+_MAX_STAMP = 2**31 - 2
 
 
 @jit(internal=True)
@@ -54,6 +56,9 @@ def remeshing_block(P, T, N, C, MARK, BLK, cnt, t0, x, y, max_block):
     -----
     Section 5.4, construction of the remeshing block through the adjacent element array NEXT.
     """
+    if cnt[CNT_STAMP] >= _MAX_STAMP:  # the stamps start again (once per two billion blocks)
+        MARK[:] = 0
+        cnt[CNT_STAMP] = 0
     cnt[CNT_STAMP] += 1
     stamp = cnt[CNT_STAMP]
     BLK[0] = t0
@@ -311,7 +316,7 @@ def boundary_triangulation(P, T, N, C, VT, MARK, BLK, CA, CB, CO, CC, FREE, NEWT
 
 def work_arrays(cap_triangles: int):
     """Scratch arrays for insertion: MARK, BLK, chain (CA, CB, CO, CC), FREE, NEWT."""
-    MARK = np.zeros(cap_triangles, dtype=np.int64)
+    MARK = np.zeros(cap_triangles, dtype=np.int32)  # stamps (remeshing_block wraps them within int32)
     BLK = np.empty(cap_triangles + 8, dtype=np.int64)
     CA = np.empty(cap_triangles + 8, dtype=np.int64)
     CB = np.empty(cap_triangles + 8, dtype=np.int64)

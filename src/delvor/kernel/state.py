@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import TooManyPoints
 from .insert import CNT_SIZE, work_arrays
 from .refine import RS_SIZE
-from .topology import new_state_arrays
+from .topology import INDEX, MAX_SLOTS, klm_next, new_state_arrays
 
 
 class Workspace:
@@ -18,11 +19,12 @@ class Workspace:
     def __init__(self, n_fixed: int, cap_points: int):
         cap_points = max(cap_points, n_fixed + 8)
         cap_tri = 2 * cap_points + 16
+        _check_capacity(cap_tri)
         self.n_fixed = n_fixed
         self.P, self.T, self.N, self.C, self.VT, self.H = new_state_arrays(cap_points, cap_tri)
         (self.MARK, self.BLK, self.CA, self.CB, self.CO, self.CC, self.FREE, self.NEWT) = work_arrays(cap_tri)
         self.cnt = np.zeros(CNT_SIZE, dtype=np.int64)
-        self.Q = np.zeros(cap_tri + 1, dtype=np.int64)
+        self.Q = np.zeros(cap_tri + 1, dtype=INDEX)
         self.INQ = np.zeros(cap_tri, dtype=np.uint8)
         self.BAD = np.zeros(cap_tri, dtype=np.uint8)  # elements the sweep found with a bad shape
         self.qs = np.zeros(3, dtype=np.int64)
@@ -54,6 +56,7 @@ class Workspace:
     def grow_points(self) -> None:
         cap = self.P.shape[0]
         new = int(cap * 1.6) + 16
+        _check_capacity(2 * new + 16)
         self.P = _grow(self.P, new)
         self.VT = _grow(self.VT, new, -1)
         self.H = _grow(self.H, new)
@@ -62,8 +65,11 @@ class Workspace:
     def grow_triangles(self) -> None:
         cap = self.T.shape[0]
         new = int(cap * 1.6) + 32
-        self.T = _grow(self.T, new, -1)
-        self.N = _grow(self.N, new, -1)
+        _check_capacity(new)
+        T, N = klm_next(new)
+        T[:cap] = self.T
+        N[:cap] = self.N
+        self.T, self.N = T, N
         self.C = _grow(self.C, new)
         self.MARK = _grow(self.MARK, new)
         for name in ("BLK", "CA", "CB", "CO", "NEWT"):
@@ -74,7 +80,7 @@ class Workspace:
         # the ring keeps its order: unroll it into the new array
         head, tail, count = (int(v) for v in self.qs)
         idx = (head + np.arange(count)) % self.Q.shape[0]
-        Q = np.zeros(new + 1, dtype=np.int64)
+        Q = np.zeros(new + 1, dtype=INDEX)
         Q[:count] = self.Q[idx]
         self.Q = Q
         self.qs[:] = (0, count, count)
@@ -85,6 +91,14 @@ class Workspace:
         """Indices of the live triangle slots."""
         high = int(self.cnt[1])
         return np.flatnonzero(self.T[:high, 0] >= 0)
+
+
+def _check_capacity(cap_triangles: int) -> None:
+    if cap_triangles > MAX_SLOTS:
+        raise TooManyPoints(
+            f"a mesh of {cap_triangles:,} element slots is beyond the kernel's int32 numbering "
+            f"({MAX_SLOTS:,}); use a larger size"
+        )
 
 
 def _grow(a: np.ndarray, n: int, fill=0) -> np.ndarray:
