@@ -139,14 +139,14 @@ def smooth_pass(P, T, N, VT, n_fixed, n_points, NODES, n_nodes, relax, sin2_floo
             W[0, q], W[1, q], W[2, q], W[3, q], W[4, q], W[5, q] = ax, ay, bx, by, cx, cy
             ai = 0.5 * ((bx - ax) * (cy - ay) - (by - ay) * (cx - ax))  # a_i
             area += ai
-            sx += ai * (ax + bx + cx) / 3.0  # a_i * PX^i
-            sy += ai * (ay + by + cy) / 3.0
+            sx += ai * (ax + bx + cx)  # 3 a_i PX^i (the 3 divided out once, below)
+            sy += ai * (ay + by + cy)
             worst = min(worst, TG[t])
             worst_angle = min(worst_angle, TS[t])
         if area <= 0.0:
             continue
-        xb = sx / area  # eq. (9)
-        yb = sy / area
+        xb = sx / (3.0 * area)  # eq. (9)
+        yb = sy / (3.0 * area)
         xn = (1.0 - relax) * x0 + relax * xb  # eq. (10)
         yn = (1.0 - relax) * y0 + relax * yb
         # accept only if no triangle inverts and the worst shape around v stays above both limits. Every
