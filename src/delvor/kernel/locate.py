@@ -271,16 +271,21 @@ def spatial_renumber(P, T, N, C, VT, H, first, n_points, high, cnt):
         if key >= 0:
             new_t[t] = start[key]
             start[key] += 1
-    Tc = T[:high].copy()
-    Nc = N[:high].copy()
+    # the old KLM and NEXT side by side in one buffer, copied row by row (T and N are views of one array's
+    # halves: a strided copy of each costs several times this loop)
+    TNc = np.empty((high, 6), dtype=T.dtype)
+    for t in range(high):
+        for i in range(3):
+            TNc[t, i] = T[t, i]
+            TNc[t, 3 + i] = N[t, i]
     Cc = C[:high].copy()
     for t in range(high):
         j = new_t[t]
         if j < 0:
             continue
         for i in range(3):
-            T[j, i] = new_of[Tc[t, i]]
-            u = Nc[t, i]
+            T[j, i] = new_of[TNc[t, i]]
+            u = TNc[t, 3 + i]
             N[j, i] = new_t[u] if u >= 0 else -1
             C[j, i] = Cc[t, i]
     for j in range(m, high):
