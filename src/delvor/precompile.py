@@ -235,6 +235,7 @@ def workloads(cad: bool = True) -> None:
     delvor.triangulate(disc, None)  # the spacing from the boundary (eq. 6)
     delvor.triangulate(disc, lambda x, y: 0.05 + 0.1 * np.abs(x))  # a size field
     delvor.triangulate(notch, 0.25)
+    delvor.triangulate(square, 0.007)  # over 20,000 interior nodes: the sweeps by coloured blocks
     m = delvor.triangulate(square, 0.2)
     m.quality()
     delvor.refine(m, lambda x, y: 0.05 + 0.1 * x)

@@ -23,6 +23,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ._sweeps import MIN_NODES as SWEEP_MIN_NODES
+from ._sweeps import SweepPlan, usable_cores
 from .domain import prepare_domain
 from .errors import InvalidInput, KernelFailure, TooManyPoints
 from .kernel import status as st
@@ -82,7 +84,7 @@ def _kernel() -> types.SimpleNamespace:
         boundary_triangulation=insert.boundary_triangulation, insertion_order=locate.insertion_order,
         spatial_renumber=locate.spatial_renumber, refine=refine.refine, seed_bad_shapes=refine.seed_bad_shapes,
         seed_queue=refine.seed_queue, cache_shapes=smooth.cache_shapes, smooth_pass=smooth.smooth_pass,
-        repair_nodes=smooth.repair_nodes,
+        repair_nodes=smooth.repair_nodes, block_adjacency=smooth.block_adjacency,
         Workspace=state.Workspace, compact_elements=topology.compact_elements,
     )
 
@@ -118,6 +120,7 @@ def triangulate(
     refine: bool = True,
     debug: bool = False,
     seed: int = 0,
+    threads: int | None = None,
 ) -> Mesh2D:
     """Mesh a 2D domain given by closed boundary loops with quality triangles.
 
@@ -162,6 +165,10 @@ def triangulate(
         Run the invariant checker after each stage.
     seed
         Seed of the randomized insertion order (same input and seed, same mesh, bit for bit).
+    threads
+        Threads for the global smoothing sweeps of a large mesh (from 20,000 interior nodes on, which are
+        smoothed by coloured blocks, see ``delvor._sweeps``); None (default) uses every core the process
+        may run on. The mesh is the same whatever the number.
     """
     K = _kernel()
     t_start = time.perf_counter()
@@ -176,6 +183,8 @@ def triangulate(
     relaxation = _option(relaxation, "relaxation", 0.0, 2.0)
     smooth_iterations = int(_option(smooth_iterations, "smooth_iterations", 0, 1000))
     max_points = int(_option(max_points, "max_points", 3, 2**62))
+    if threads is not None:
+        threads = int(_option(threads, "threads", 1, 1024))
     nb = len(dom.points)
     if nb > max_points:
         raise TooManyPoints(f"the boundary alone has {nb} nodes, more than max_points={max_points}")
@@ -286,18 +295,34 @@ def triangulate(
         # TG / TS hold every triangle's shape (a pass keeps them current); after flips only the flipped
         # triangles are recomputed (a few hundred of 340k on the 300k plate), listed by the flips in CA
         # (insertion scratch, free while smoothing)
-        K.cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, ws.CA, -1)
-        for it in range(smooth_iterations):
-            status, moved, max_move, n_stack = K.smooth_pass(ws.P, ws.T, ws.N, ws.VT, nb + 4, n_points, _EVERY_NODE,
-                                                           -1, relaxation, sin2_min, SMOOTH_GAMMA_FLOOR, ring, 256,
-                                                           ws.STK, TG, TS, scratch)
-            if it % 2 == 1 or it == smooth_iterations - 1 or moved == 0:
-                flips = _lawson_shaped(ws, TG, ws.CA)
-                if flips > 0:  # the flipped triangles' shapes, for the next sweep or the repair sweep
-                    listed = 2 * flips if 2 * flips < ws.CA.shape[0] else -1  # all, if the list overflowed
-                    K.cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, ws.CA, listed)
-            if moved == 0:
-                break
+        # a large mesh sweeps by coloured blocks of nodes, across threads (the same mesh for any count)
+        plan = None
+        if n_points - (nb + 4) >= SWEEP_MIN_NODES:
+            plan = SweepPlan(K, ws, nb + 4, n_points, usable_cores() if threads is None else threads)
+        try:
+            if plan is None:
+                K.cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, ws.CA, -1)
+            else:
+                plan.cache_shapes(ws, TG, TS)
+            for it in range(smooth_iterations):
+                if plan is None:
+                    _, moved, _, _ = K.smooth_pass(ws.P, ws.T, ws.N, ws.VT, nb + 4, n_points, _EVERY_NODE, -1,
+                                                   relaxation, sin2_min, SMOOTH_GAMMA_FLOOR, ring, 256, ws.STK, TG,
+                                                   TS, scratch)
+                else:
+                    moved = plan.sweep(ws, relaxation, sin2_min, SMOOTH_GAMMA_FLOOR, TG, TS)
+                if it % 2 == 1 or it == smooth_iterations - 1 or moved == 0:
+                    flips = _lawson_shaped(ws, TG, ws.CA)
+                    if flips > 0:  # the flipped triangles' shapes, for the next sweep or the repair sweep
+                        listed = 2 * flips if 2 * flips < ws.CA.shape[0] else -1  # all, if the list overflowed
+                        K.cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, ws.CA, listed)
+                        if plan is not None and it < smooth_iterations - 1:
+                            plan.update(ws)  # a flip may have joined two blocks of one colour
+                if moved == 0:
+                    break
+        finally:
+            if plan is not None:
+                plan.close()
         _repair_sweep(ws, nb + 4, n_points, relaxation, sin2_min, min_angle, TG, TS, ring, scratch)
         timings["smooth"] = time.perf_counter() - t0
         if debug:

@@ -8,16 +8,17 @@ paper                 code               shape / dtype               convention
 node coordinates      ``P``              (capacity, 2) float64       input boundary nodes first, unmoved;
                                                                      then the 4 fictitious nodes; then
                                                                      the nodes made by refinement
-KLM(k, j)             ``T[j, k]``        (capacity, 3) int64         corners counter-clockwise;
+KLM(k, j)             ``T[j, k]``        (capacity, 3) int32         corners counter-clockwise;
                                                                      ``T[j, 0] == -1``: a free slot
-NEXT(i, j)            ``N[j, i]``        (capacity, 3) int64         element across side i; -1 = none
+NEXT(i, j)            ``N[j, i]``        (capacity, 3) int32         element across side i; -1 = none
 --                    ``C[j, i]``        (capacity, 3) uint8         1 = side i is a boundary segment
---                    ``VT[v]``          (capacity,) int64           some element with corner v
+--                    ``VT[v]``          (capacity,) int32           some element with corner v
 d_P (eq. 5)           ``H[v]``           (capacity,) float64         spacing of node v
 ====================  =================  ==========================  =====================================
 
-The paper writes (side, element); the code writes (element, side), so that an (n, 3) array goes straight to
-meshio, trimesh and pyvista. Side i of element j runs from corner i to corner i + 1 (Table 1)::
+``T`` and ``N`` are the two halves of one (capacity, 6) array (``topology.klm_next``): an element's corners
+and neighbours share a cache line. The paper writes (side, element); the code writes (element, side), so
+that an (n, 3) array goes straight to meshio, trimesh and pyvista. Side i of element j runs from corner i to corner i + 1 (Table 1)::
 
                  corner 2
                    /\
@@ -52,6 +53,7 @@ section 6: smoothing, eqs. (9)-(10)            ``smooth.smooth_pass``
 (not in the paper) Delaunay restoration        ``constrain.lawson``
 (not in the paper) frontal placement           ``refine.frontal_node``
 (not in the paper) smoothing's repair sweep    ``smooth.repair_nodes``, ``smooth.smooth_pass``
+(not in the paper) coloured node blocks        ``smooth.block_adjacency`` (``delvor._sweeps``)
 =============================================  ==============================================
 
 ``docs/paper_map.md`` lists the test that checks each row.

@@ -233,3 +233,27 @@ def repair_nodes(T, high, TG, TS, n_fixed, n_points, gamma_limit, sin2_limit, MA
             n += 1
     MARK[:] = 0
     return n
+
+
+@jit
+def block_adjacency(T, high, first, n_points, shift, ADJ):
+    """``ADJ[a, b] = ADJ[b, a] = 1`` for node blocks ``a != b`` that a live element joins: it has movable
+    corners (``first .. n_points - 1``) in both, block ``k`` holding the nodes ``first + (k << shift)`` ..
+    ``first + ((k + 1) << shift) - 1``. Two blocks not joined can be smoothed at the same time
+    (:mod:`delvor._sweeps`)."""
+    for t in range(high):
+        if T[t, 0] < 0:
+            continue
+        for i in range(3):
+            u = T[t, i]
+            if u < first or u >= n_points:
+                continue
+            bu = (u - first) >> shift
+            for j in range(i + 1, 3):
+                w = T[t, j]
+                if w < first or w >= n_points:
+                    continue
+                bw = (w - first) >> shift
+                if bu != bw:
+                    ADJ[bu, bw] = 1
+                    ADJ[bw, bu] = 1
