@@ -36,7 +36,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 DEFAULT_CASES = REPO / ".." / "shared" / "bench" / "cases"
-MESHERS = ("delvor", "triangle", "gmsh-frontal", "gmsh-delaunay")
+MESHERS = ("delvor", "delvor-1t", "triangle", "gmsh-frontal", "gmsh-delaunay")
 GMSH_ALGORITHM = {"gmsh-frontal": 6, "gmsh-delaunay": 5}
 EQUILATERAL = math.sqrt(3) / 4  # area of the equilateral triangle of unit side
 
@@ -261,7 +261,7 @@ def prepare_gmsh(case, algorithm: int):
     return run, dict(finish=finish, phase=phase)
 
 
-def prepare_delvor(case):
+def prepare_delvor(case, threads=None):
     import delvor
 
     square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
@@ -276,7 +276,7 @@ def prepare_delvor(case):
     h = case["size"]
 
     def run():
-        m = delvor.triangulate(loops, size=h)
+        m = delvor.triangulate(loops, size=h, threads=threads)
         return m.points, m.triangles
 
     return run, dict(compile_s=compile_s, warm_error=warm_error)
@@ -285,6 +285,8 @@ def prepare_delvor(case):
 def prepare(mesher, case):
     if mesher == "delvor":
         return prepare_delvor(case)
+    if mesher == "delvor-1t":
+        return prepare_delvor(case, threads=1)
     if mesher == "triangle":
         return prepare_triangle(case)
     if mesher in GMSH_ALGORITHM:
@@ -562,7 +564,7 @@ def main(argv=None) -> int:
     load_start = _loadavg()
     args.source = source_state()
     tmp = Path(tempfile.mkdtemp(prefix="delvor-bench-"))
-    if "delvor" in meshers:
+    if any(m.startswith("delvor") for m in meshers):
         # with the cache empty, the baseline's warm-up call and the first worker of each kind of domain
         # would compile, and their peak memory be the compilation's
         fill_numba_cache(args.timeout)
@@ -631,6 +633,8 @@ def report(args, argv, cases, rows, base) -> str:
         f"- load average (1/5/15 min) at start {args.load[0]}, at end {args.load[1]} "
         f"({load_note(args.load)})",
         f"- time: median of {args.repeat} calls in one fresh process per mesher and case; Gmsh single-threaded",
+        "- delvor: `threads=None`, every usable core for the smoothing sweeps of a mesh with 20,000 interior nodes "
+        "or more (the rest of the run is one thread); delvor-1t: `threads=1`, the same mesh on one thread",
         "- memory: peak RSS of that process minus the peak of a process with the same imports and warm-up "
         "but no meshing (" + ", ".join(f"{m} {fmt(None if b is None else b / 2**20, '.0f')} MiB" for m, b in base.items()) + ")",
         "- gamma = 2 r_in / R (1 for an equilateral triangle); band: fraction of edges whose length over the "

@@ -6,7 +6,8 @@ The unit square with boundary nodes h apart and a uniform size h, h chosen for a
 equilateral triangles. For each size: the median wall and CPU time of ``--repeat`` calls in this process
 (after a warm-up call that compiles or loads the kernels), the time per triangle, the split reported in
 ``Mesh2D.info["timings"]``, and the ratio of the CPU time per triangle to the smallest size's. CPU time
-is the steadier figure on a shared machine.
+is the steadier figure on a shared machine. One thread (``threads=1``): the scaling of the algorithm, not
+of the smoothing sweeps' threads, which only the larger sizes use.
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ def main() -> None:
         walls, cpus, mesh = [], [], None
         for _ in range(args.repeat):
             t, c = time.perf_counter(), time.process_time()
-            mesh = delvor.triangulate(loops, h)
+            mesh = delvor.triangulate(loops, h, threads=1)
             walls.append(time.perf_counter() - t)
             cpus.append(time.process_time() - c)
         cpu = statistics.median(cpus)
