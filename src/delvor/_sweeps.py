@@ -23,9 +23,10 @@ import numpy as np
 
 #: movable nodes from which the sweeps go by coloured blocks (and across threads when there are several)
 MIN_NODES = 20_000
-#: at most this many blocks, of a power of two nodes each (33 to 64 of them): a few colours of a dozen
-#: blocks each, enough to keep two or four threads evenly busy
-BLOCKS = 64
+#: at most this many blocks, of a power of two nodes each (129 to 256 of them): five colours or so of a
+#: few dozen blocks each, which two or four threads share evenly (on the 300k and 1M plates a sweep took
+#: 21 and 70 ms on two threads with 256 blocks, 23.5 and 77 ms with 64)
+BLOCKS = 256
 
 _RING = 256  # smooth_pass's ring and scratch capacity (as in triangulate)
 
