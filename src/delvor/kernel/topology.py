@@ -207,7 +207,7 @@ def compact_elements(T, N, high, first_dropped, n_dropped):
     no live element uses) are dropped from the numbering: the nodes after them move down by ``n_dropped``.
     """
     shift_from = first_dropped + n_dropped
-    new_id = np.full(high, -1, dtype=np.int64)
+    new_id = np.full(high, -1, dtype=np.int32)
     m = 0
     for t in range(high):
         if T[t, 0] >= 0:
@@ -215,6 +215,9 @@ def compact_elements(T, N, high, first_dropped, n_dropped):
             m += 1
     tri = np.empty((m, 3), dtype=np.int64)
     nbr = np.empty((m, 3), dtype=np.int64)
+    # no dead slot (as after spatial_renumber): the numbering stays, and NEXT is copied without the
+    # random reads of new_id (a third of the time at a million elements)
+    dense = m == high
     for t in range(high):
         j = new_id[t]
         if j < 0:
@@ -223,5 +226,5 @@ def compact_elements(T, N, high, first_dropped, n_dropped):
             v = T[t, i]
             tri[j, i] = v - n_dropped if v >= shift_from else v
             u = N[t, i]
-            nbr[j, i] = new_id[u] if u >= 0 else -1
+            nbr[j, i] = u if dense or u < 0 else new_id[u]
     return tri, nbr
