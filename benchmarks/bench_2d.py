@@ -633,8 +633,9 @@ def report(args, argv, cases, rows, base) -> str:
         f"- load average (1/5/15 min) at start {args.load[0]}, at end {args.load[1]} "
         f"({load_note(args.load)})",
         f"- time: median of {args.repeat} calls in one fresh process per mesher and case; Gmsh single-threaded",
-        "- delvor: `threads=None`, every usable core for the smoothing sweeps of a mesh with 20,000 interior nodes "
-        "or more (the rest of the run is one thread); delvor-1t: `threads=1`, the same mesh on one thread",
+        "- delvor: `threads=None`, every usable core: the smoothing sweeps of a mesh with 20,000 interior nodes "
+        "or more by coloured node blocks, and a domain of 60,000 expected nodes or more refined in two halves at "
+        "the same time (joined along a chord); delvor-1t: `threads=1`, one thread, the domain in one piece",
         "- memory: peak RSS of that process minus the peak of a process with the same imports and warm-up "
         "but no meshing (" + ", ".join(f"{m} {fmt(None if b is None else b / 2**20, '.0f')} MiB" for m, b in base.items()) + ")",
         "- gamma = 2 r_in / R (1 for an equilateral triangle); band: fraction of edges whose length over the "

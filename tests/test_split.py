@@ -1,0 +1,94 @@
+"""Refinement of a large domain in two halves joined along a chord (delvor._split)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from test_triangulate import plate_with_holes, polyline
+
+import delvor
+from delvor import _split
+from delvor.domain import prepare_domain
+from delvor.kernel.checks import check_mesh
+from delvor.sizing import make_size_field
+
+H = 0.0055  # about 64,000 nodes on the 2 x 1 plate with two holes: above _split.MIN_NODES
+
+
+@pytest.fixture(scope="module")
+def plate():
+    return plate_with_holes(H)
+
+
+@pytest.fixture(scope="module")
+def meshes(plate):
+    return {k: delvor.triangulate(plate, H, threads=k) for k in (1, 2, 3)}
+
+
+def test_a_large_domain_is_refined_in_two_halves_the_same_with_two_or_three_threads(plate, meshes):
+    m1, m2 = meshes[2], meshes[3]
+    assert m1.info["timings"].get("halves") == 2
+    assert np.array_equal(m1.points, m2.points) and np.array_equal(m1.triangles, m2.triangles)
+    nb = sum(len(loop) for loop in plate)
+    assert np.array_equal(m1.points[:nb], np.concatenate(plate))  # the boundary nodes first, as given
+    check_mesh(m1.points, m1.triangles, m1.neighbors, m1.boundary, delaunay=True)
+    q = m1.quality()
+    assert q.gamma_mean >= 0.95 and q.min_angle >= 30.0
+    # the two halves' elements cover the domain, no more and no less
+    e1 = m1.points[m1.triangles[:, 1]] - m1.points[m1.triangles[:, 0]]
+    e2 = m1.points[m1.triangles[:, 2]] - m1.points[m1.triangles[:, 0]]
+    area = 0.5 * (e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]).sum()
+    assert area == pytest.approx(2.0 - np.pi * (0.2**2 + 0.25**2), rel=2e-3)
+
+
+def test_one_thread_refines_the_domain_in_one_piece_as_good(meshes):
+    whole, halves = meshes[1], meshes[2]
+    assert "halves" not in whole.info["timings"]
+    check_mesh(whole.points, whole.triangles, whole.neighbors, whole.boundary, delaunay=True)
+    qw, qh = whole.quality(), halves.quality()
+    assert abs(qw.gamma_mean - qh.gamma_mean) < 0.003 and qh.min_angle >= 30.0
+    assert abs(whole.n_triangles - halves.n_triangles) < 0.01 * whole.n_triangles
+
+
+def test_the_chord_joins_the_halves_with_every_side_linked_and_the_holes_on_their_sides(plate):
+    dom = prepare_domain(plate)
+    field = make_size_field(H, dom.bbox)
+    split = _split.plan(dom, field, 1e6, len(dom.points) + 4)
+    assert split is not None
+    a, b = dom.points[split.path[0]], dom.points[split.path[-1]]
+    # across the longer (x) side, near its middle; the circles' first nodes on the sides of their halves
+    assert abs(a[0] - 1.0) < 0.25 and abs(b[0] - 1.0) < 0.25 and {a[1], b[1]} == {0.0, 1.0}
+    holes = [len(loops) - 1 for loops in split.loops]
+    assert holes == [1, 1]
+    # every boundary node of the domain in exactly one half but the chord's ends, in both
+    n0, n1 = (set(ids.tolist()) for ids in split.ids)
+    both = n0 & n1
+    assert both == set(split.path.tolist())
+    assert (n0 | n1) >= set(range(len(dom.points)))
+
+
+def test_a_domain_without_a_chord_clear_of_its_holes_is_refined_in_one_piece():
+    outer = polyline([(0, 0), (1, 0), (1, 1), (0, 1)], 0.004)
+    hole = polyline([(0.25, 0.25), (0.25, 0.75), (0.75, 0.75), (0.75, 0.25)], 0.004)
+    dom = prepare_domain([outer, hole])
+    assert _split.plan(dom, make_size_field(0.004, dom.bbox), 1e6, len(dom.points) + 4) is None
+    m = delvor.triangulate([outer, hole], 0.0035, threads=2)
+    assert "halves" not in m.info["timings"]
+    check_mesh(m.points, m.triangles, m.neighbors, m.boundary, delaunay=True)
+
+
+def test_the_implicit_spacing_and_small_domains_are_not_split(plate):
+    dom = prepare_domain(plate)
+    assert _split.plan(dom, make_size_field(None, dom.bbox), 1e6, 0) is None
+    assert _split.plan(dom, make_size_field(H, dom.bbox), _split.MIN_NODES - 1, 0) is None
+
+
+def test_a_half_that_fails_leaves_the_domain_to_be_refined_in_one_piece(plate, meshes, monkeypatch):
+    def fail(*args, **kwargs):
+        raise delvor.InvalidGeometry("a half that does not mesh")
+
+    monkeypatch.setattr(_split, "mesh_halves", fail)
+    m = delvor.triangulate(plate, H, threads=2)
+    assert "halves" not in m.info["timings"]
+    check_mesh(m.points, m.triangles, m.neighbors, m.boundary, delaunay=True)
+    assert m.quality().gamma_mean >= 0.95
