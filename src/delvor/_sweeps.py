@@ -53,7 +53,7 @@ class SweepPlan:
         self.threads = max(1, int(threads))
         self.pool = ThreadPoolExecutor(self.threads, thread_name_prefix="delvor-smooth") if self.threads > 1 else None
         self.scratch = [
-            (np.empty(_RING, dtype=np.int64), np.empty((8, _RING)), np.empty(8, dtype=np.int64))
+            (np.empty(_RING, dtype=np.int64), np.empty((8, _RING)), np.empty(8, dtype=np.int32))
             for _ in range(self.threads)
         ]
         self.classes: list[list[np.ndarray]] = []

@@ -446,8 +446,8 @@ def _run_refine(ws: Workspace, field, params: np.ndarray, max_points: int, node_
             return
 
 
-_NO_RECORD = np.empty(0, dtype=np.int64)
-_EVERY_NODE = _NO_RECORD  # smooth_pass's node list (with a count of -1) for a sweep over them all
+_NO_RECORD = np.empty(0, dtype=np.int32)  # lawson's list of flipped elements, when none is kept
+_EVERY_NODE = np.empty(0, dtype=np.int64)  # smooth_pass's node list (with a count of -1) for a sweep over them all
 
 
 def _repair_sweep(ws: Workspace, n_fixed: int, n_points: int, relaxation: float, sin2_min: float, min_angle: float,

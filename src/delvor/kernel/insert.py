@@ -316,12 +316,14 @@ def boundary_triangulation(P, T, N, C, VT, MARK, BLK, CA, CB, CO, CC, FREE, NEWT
 
 def work_arrays(cap_triangles: int):
     """Scratch arrays for insertion: MARK, BLK, chain (CA, CB, CO, CC), FREE, NEWT."""
+    # element and node numbers in the kernel's index type (int32): each of these is as long as the element
+    # capacity, and seven int64 ones were half of a million-element workspace
     MARK = np.zeros(cap_triangles, dtype=np.int32)  # stamps (remeshing_block wraps them within int32)
-    BLK = np.empty(cap_triangles + 8, dtype=np.int64)
-    CA = np.empty(cap_triangles + 8, dtype=np.int64)
-    CB = np.empty(cap_triangles + 8, dtype=np.int64)
-    CO = np.empty(cap_triangles + 8, dtype=np.int64)
+    BLK = np.empty(cap_triangles + 8, dtype=np.int32)
+    CA = np.empty(cap_triangles + 8, dtype=np.int32)
+    CB = np.empty(cap_triangles + 8, dtype=np.int32)
+    CO = np.empty(cap_triangles + 8, dtype=np.int32)
     CC = np.empty(cap_triangles + 8, dtype=np.uint8)
-    FREE = np.empty(cap_triangles, dtype=np.int64)
-    NEWT = np.empty(cap_triangles + 8, dtype=np.int64)
+    FREE = np.empty(cap_triangles, dtype=np.int32)
+    NEWT = np.empty(cap_triangles + 8, dtype=np.int32)
     return MARK, BLK, CA, CB, CO, CC, FREE, NEWT

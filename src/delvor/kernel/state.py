@@ -29,7 +29,7 @@ class Workspace:
         self.BAD = np.zeros(cap_tri, dtype=np.uint8)  # elements the sweep found with a bad shape
         self.qs = np.zeros(3, dtype=np.int64)
         self.RS = np.zeros(RS_SIZE, dtype=np.int64)
-        self.STK = np.zeros(cap_tri + 8, dtype=np.int64)
+        self.STK = np.zeros(cap_tri + 8, dtype=INDEX)
         self.BGT = np.empty(cap_points, dtype=np.int64)  # background element of each node
         self.BGT.fill(-1)
         # the background mesh of the implicit spacing (eq. 6): elements, NEXT, node spacings
