@@ -1,8 +1,9 @@
 """Refinement of a large domain in two halves at the same time, joined along a chord of nodes.
 
-A straight chord between two nodes of the outer loop cuts the domain in two: it crosses the middle of the
-domain's longer side, touches no segment and passes no boundary node closer than the size. Nodes are
-placed along it at the target size; each half (its part of the outer loop, the chord, the holes inside
+A straight chord between two nodes of the outer loop cuts the domain in two: it crosses the bounding
+box's longer side at its middle or up to a fifth off it (the shorter side if no such chord exists), meets
+the outer loop at 30 degrees or more, touches no segment and passes no other boundary node closer than
+the size. Nodes are placed along it at the target size; each half (its part of the outer loop, the chord, the holes inside
 it) is then meshed by :func:`delvor.triangulate` up to the end of refinement, the two halves at the same
 time (the kernels release the GIL), and the halves are joined along the chord: its nodes become interior
 nodes and its sides ordinary ones, which the Delaunay flips and the smoothing of the whole then treat as
@@ -54,7 +55,7 @@ def plan(dom, field, estimate: float, chord_base: int) -> Split | None:
 
     The chord is looked for across the longer side of the bounding box first, at its middle, then ever
     further from it (in steps of 1 % of the side, up to 20 %), then across the shorter side."""
-    if field.implicit or estimate < MIN_NODES or getattr(_IN_HALF, "active", False):
+    if field.implicit or estimate < MIN_NODES or in_half():
         return None
     xmin, ymin, xmax, ymax = dom.bbox
     lo, hi = (xmin, ymin), (xmax, ymax)
