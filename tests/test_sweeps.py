@@ -46,7 +46,7 @@ def test_the_default_uses_the_usable_cores_and_gives_the_same_mesh(plate, monkey
 
     monkeypatch.setattr(_sweeps.SweepPlan, "__init__", spy)
     m = delvor.triangulate(plate, H)
-    assert seen == [_sweeps.usable_cores()]
+    assert seen == [_sweeps.usable_cpus()]
     ref = delvor.triangulate(plate, H, threads=1)
     assert np.array_equal(m.points, ref.points)
 

@@ -31,8 +31,9 @@ BLOCKS = 256
 _RING = 256  # smooth_pass's ring and scratch capacity (as in triangulate)
 
 
-def usable_cores() -> int:
-    """The CPUs this process may run on."""
+def usable_cpus() -> int:
+    """The CPUs this process may run on (what ``threads=None`` means for a large mesh, and ``jobs=0`` for
+    ``delvor compile`` and ``delvor mesh --jobs``)."""
     try:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not on Linux

@@ -33,6 +33,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ._sweeps import usable_cpus
+
 __all__ = ["CompileReport", "compile_kernels", "record", "usable_cpus", "workloads"]
 
 _SRC_ROOT = str(Path(__file__).resolve().parent.parent)  # the folder that holds the delvor package
@@ -120,14 +122,6 @@ def _balance(keys: list[str], signatures: dict, n: int) -> list[list[str]]:
 def _python(code: str) -> list[str]:
     """The command that runs ``code`` in this interpreter, with this delvor first on the path."""
     return [sys.executable, "-c", f"import sys; sys.path.insert(0, {_SRC_ROOT!r}); {code}"]
-
-
-def usable_cpus() -> int:
-    """The CPUs this process may run on (what ``jobs=0`` means here and in ``delvor mesh --jobs``)."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not on Linux
-        return os.cpu_count() or 1
 
 
 def compile_kernels(jobs: int = 0) -> CompileReport:

@@ -25,7 +25,7 @@ import numpy as np
 
 from . import _split
 from ._sweeps import MIN_NODES as SWEEP_MIN_NODES
-from ._sweeps import SweepPlan, usable_cores
+from ._sweeps import SweepPlan, usable_cpus
 from .domain import prepare_domain
 from .errors import InvalidInput, KernelFailure, MeshError, TooManyPoints
 from .kernel import status as st
@@ -208,98 +208,15 @@ def triangulate(
     timings = {}
     # a large domain: its two halves refined at the same time, joined along a chord (delvor._split)
     ws = None
-    n_threads = usable_cores() if threads is None else threads
+    n_threads = usable_cpus() if threads is None else threads
+    options = {"min_angle": min_angle, "size_ratio": size_ratio, "rho_min": rho_min, "spacing_factor": spacing_factor,
+               "shape_spacing_factor": shape_spacing_factor, "placement": placement, "max_points": max_points,
+               "seed": seed}
     split = _split.plan(dom, field, estimate, nb + 4) if refine and n_threads >= 2 else None
     if split is not None:
-        options = {"min_angle": min_angle, "size_ratio": size_ratio, "rho_min": rho_min,
-                   "spacing_factor": spacing_factor, "shape_spacing_factor": shape_spacing_factor,
-                   "placement": placement, "max_points": max_points, "seed": seed}
         ws = _joined(K, split, size, nb, timings, debug, dom, options)
     if ws is None:
-        ws = K.Workspace(nb, nb + 4 + int(1.25 * estimate) + 64)
-        ws.P[:nb] = dom.points
-        walk_limit = 4 * (nb + int(estimate)) + 1000
-
-        # 2. boundary triangulation in the fictitious rectangle (section 4)
-        order = K.insertion_order(dom.points, seed)
-        status, node = K.boundary_triangulation(*ws.insert_args, nb, order, walk_limit)
-        if status != st.OK:
-            raise _fail(status, f"boundary triangulation, inserting node {node}")
-
-        # 3. recover segments, restore constrained Delaunay, remove the outside
-        EL = np.empty(nb + 16, dtype=np.int64)
-        ER = np.empty(nb + 16, dtype=np.int64)
-        seg = np.ascontiguousarray(dom.segments, dtype=np.int64)
-        # the boundary triangulation is Delaunay: when it holds every segment there is nothing to recover or
-        # flip (and the recovery kernels are not compiled for such domains)
-        if K.flag_segments(ws.T, ws.N, ws.C, ws.VT, seg, walk_limit) >= 0:
-            status, k, node = K.recover_segments(ws.P, ws.T, ws.N, ws.C, ws.VT, EL, ER, seg, walk_limit)
-            if status != st.OK:
-                raise _fail(status, f"segment {k} {tuple(seg[k])}" + (f" (node {node} lies on it)" if node >= 0 else ""))
-            _lawson_all(ws)
-        if field.implicit:
-            # the background of eq. (6) is the whole boundary triangulation in the fictitious rectangle, kept
-            # before the outside goes: it is convex, so the walk that locates a point in it never has to cross
-            # a hole (in the domain's triangulation alone it stops at the hole's boundary, in an element of the
-            # hole's spacing, however far from the hole the point is)
-            whole = ws.live_triangles()
-            background = ws.T[whole], ws.N[whole], whole
-        status, kept = K.remove_exterior(ws.T, ws.N, ws.C, seg, ws.FREE, ws.cnt, ws.VT, ws.STK, nb, walk_limit)
-        if status != st.OK:
-            raise _fail(status, "exterior removal")
-        timings["boundary"] = time.perf_counter() - t_start
-        if debug:
-            _check(ws, dom, delaunay=True, stage="boundary triangulation")
-
-        # node spacings at the boundary nodes: eq. (5) on the boundary triangulation, or the size field
-        if field.implicit:
-            tri = ws.T[ws.live_triangles()]
-            ws.H[:nb] = _min_incident_edge(ws.P, tri, nb)
-            # nodes that the implicit spacing asks for: 2 / (sqrt(3) h^2) integrated over the background
-            estimate = 2.0 / math.sqrt(3.0) * float(_integral_inverse_square(ws.P, tri, ws.H).sum())
-            if refine and (not math.isfinite(estimate) or nb + estimate > max_points):
-                k = int(np.argmin(ws.H[:nb]))
-                raise TooManyPoints(
-                    f"the spacing implied by the boundary (eq. 5) would need about {nb + estimate:,.0f} nodes, more "
-                    f"than max_points={max_points:,}: node {k} at ({ws.P[k, 0]:.6g}, {ws.P[k, 1]:.6g}) is "
-                    f"{ws.H[k]:.3g} from its nearest neighbour; give an explicit size or a larger max_points"
-                )
-            # the boundary triangulation is the background mesh of eq. (6); a point of the domain lies in one
-            # of its inside elements, the outside ones (the rectangle's corners among their nodes) are only
-            # walked through
-            bt, bn, whole = background
-            ws.H[nb:nb + 4] = ws.H[:nb].max()  # the rectangle's corners: never interpolated, kept finite
-            tmap = np.full(ws.T.shape[0], -1, dtype=np.int64)
-            tmap[whole] = np.arange(len(whole))
-            ws.set_background(bt, np.where(bn >= 0, tmap[np.maximum(bn, 0)], -1), ws.H[: ws.P.shape[0]])
-        else:
-            ws.H[:nb] = field.at(dom.points)
-        # every loop has a bound: refinement may not run past a generous multiple of the expected node count
-        # (closer spacing factors admit proportionally more nodes: 8 x at the paper's 1/sqrt(2))
-        f2 = 2.0 * min(spacing_factor, shape_spacing_factor) ** 2
-        node_bound = min(max_points, int(nb + 8 * estimate / f2 + 10_000))
-
-        # 4. refinement (section 5)
-        if refine:
-            t0 = time.perf_counter()
-            K.seed_queue(ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]))
-            params = np.array(
-                [size_ratio, sin2_min, rho_min, node_bound + 4, walk_limit, spacing_factor,
-                 _PLACEMENTS[placement], shape_spacing_factor, 0.0]
-            )
-            for repair in (0.0, 1.0):
-                params[8] = repair
-                if repair:
-                    K.seed_bad_shapes(ws.P, ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]), sin2_min, ws.BAD)
-                _run_refine(ws, field, params, max_points, node_bound)
-            # the nodes and elements in space-filling-curve order, for the sweeps that follow (a half of a
-            # split domain is renumbered once joined)
-            if not _split.in_half():
-                K.spatial_renumber(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, nb + 4, int(ws.cnt[0]), int(ws.cnt[1]),
-                                   ws.cnt)
-            timings["refine"] = time.perf_counter() - t0
-            if debug:
-                _check(ws, dom, delaunay=True, stage="refinement")
+        ws = _refined_whole(K, dom, field, estimate, options, refine, sin2_min, t_start, timings, debug)
 
     # 5. regularization (section 6), each sweep followed by Delaunay flips
     if smooth and refine and smooth_iterations > 0:
@@ -315,7 +232,7 @@ def triangulate(
         # a large mesh sweeps by coloured blocks of nodes, across threads (the same mesh for any count)
         plan = None
         if n_points - (nb + 4) >= SWEEP_MIN_NODES:
-            plan = SweepPlan(K, ws, nb + 4, n_points, usable_cores() if threads is None else threads)
+            plan = SweepPlan(K, ws, nb + 4, n_points, n_threads)
         try:
             if plan is None:
                 K.cache_shapes(ws.P, ws.T, int(ws.cnt[1]), TG, TS, ws.CA, -1)
@@ -380,6 +297,101 @@ def _scaled(dom, size, e: int):
         return dom, float(np.ldexp(float(size), e))
     except (TypeError, ValueError):
         return dom, size  # make_size_field names the bad value
+
+
+def _refined_whole(K, dom, field, estimate: float, options: dict, refine: bool, sin2_min: float, t_start: float,
+                   timings: dict, debug: bool) -> Workspace:
+    """Steps 2 to 4 on the whole domain: the workspace after the boundary triangulation, the segments'
+    recovery, the exterior's removal and (with ``refine``) the refinement."""
+    nb = len(dom.points)
+    seed, max_points = options["seed"], options["max_points"]
+    size_ratio, rho_min, placement = options["size_ratio"], options["rho_min"], options["placement"]
+    spacing_factor, shape_spacing_factor = options["spacing_factor"], options["shape_spacing_factor"]
+    ws = K.Workspace(nb, nb + 4 + int(1.25 * estimate) + 64)
+    ws.P[:nb] = dom.points
+    walk_limit = 4 * (nb + int(estimate)) + 1000
+
+    # 2. boundary triangulation in the fictitious rectangle (section 4)
+    order = K.insertion_order(dom.points, seed)
+    status, node = K.boundary_triangulation(*ws.insert_args, nb, order, walk_limit)
+    if status != st.OK:
+        raise _fail(status, f"boundary triangulation, inserting node {node}")
+
+    # 3. recover segments, restore constrained Delaunay, remove the outside
+    EL = np.empty(nb + 16, dtype=np.int64)
+    ER = np.empty(nb + 16, dtype=np.int64)
+    seg = np.ascontiguousarray(dom.segments, dtype=np.int64)
+    # the boundary triangulation is Delaunay: when it holds every segment there is nothing to recover or
+    # flip (and the recovery kernels are not compiled for such domains)
+    if K.flag_segments(ws.T, ws.N, ws.C, ws.VT, seg, walk_limit) >= 0:
+        status, k, node = K.recover_segments(ws.P, ws.T, ws.N, ws.C, ws.VT, EL, ER, seg, walk_limit)
+        if status != st.OK:
+            raise _fail(status, f"segment {k} {tuple(seg[k])}" + (f" (node {node} lies on it)" if node >= 0 else ""))
+        _lawson_all(ws)
+    if field.implicit:
+        # the background of eq. (6) is the whole boundary triangulation in the fictitious rectangle, kept
+        # before the outside goes: it is convex, so the walk that locates a point in it never has to cross
+        # a hole (in the domain's triangulation alone it stops at the hole's boundary, in an element of the
+        # hole's spacing, however far from the hole the point is)
+        whole = ws.live_triangles()
+        background = ws.T[whole], ws.N[whole], whole
+    status, _ = K.remove_exterior(ws.T, ws.N, ws.C, seg, ws.FREE, ws.cnt, ws.VT, ws.STK, nb, walk_limit)
+    if status != st.OK:
+        raise _fail(status, "exterior removal")
+    timings["boundary"] = time.perf_counter() - t_start
+    if debug:
+        _check(ws, dom, delaunay=True, stage="boundary triangulation")
+
+    # node spacings at the boundary nodes: eq. (5) on the boundary triangulation, or the size field
+    if field.implicit:
+        tri = ws.T[ws.live_triangles()]
+        ws.H[:nb] = _min_incident_edge(ws.P, tri, nb)
+        # nodes that the implicit spacing asks for: 2 / (sqrt(3) h^2) integrated over the background
+        estimate = 2.0 / math.sqrt(3.0) * float(_integral_inverse_square(ws.P, tri, ws.H).sum())
+        if refine and (not math.isfinite(estimate) or nb + estimate > max_points):
+            k = int(np.argmin(ws.H[:nb]))
+            raise TooManyPoints(
+                f"the spacing implied by the boundary (eq. 5) would need about {nb + estimate:,.0f} nodes, more "
+                f"than max_points={max_points:,}: node {k} at ({ws.P[k, 0]:.6g}, {ws.P[k, 1]:.6g}) is "
+                f"{ws.H[k]:.3g} from its nearest neighbour; give an explicit size or a larger max_points"
+            )
+        # the boundary triangulation is the background mesh of eq. (6); a point of the domain lies in one
+        # of its inside elements, the outside ones (the rectangle's corners among their nodes) are only
+        # walked through
+        bt, bn, whole = background
+        ws.H[nb:nb + 4] = ws.H[:nb].max()  # the rectangle's corners: never interpolated, kept finite
+        tmap = np.full(ws.T.shape[0], -1, dtype=np.int64)
+        tmap[whole] = np.arange(len(whole))
+        ws.set_background(bt, np.where(bn >= 0, tmap[np.maximum(bn, 0)], -1), ws.H[: ws.P.shape[0]])
+    else:
+        ws.H[:nb] = field.at(dom.points)
+    # every loop has a bound: refinement may not run past a generous multiple of the expected node count
+    # (closer spacing factors admit proportionally more nodes: 8 x at the paper's 1/sqrt(2))
+    f2 = 2.0 * min(spacing_factor, shape_spacing_factor) ** 2
+    node_bound = min(max_points, int(nb + 8 * estimate / f2 + 10_000))
+
+    # 4. refinement (section 5)
+    if refine:
+        t0 = time.perf_counter()
+        K.seed_queue(ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]))
+        params = np.array(
+            [size_ratio, sin2_min, rho_min, node_bound + 4, walk_limit, spacing_factor,
+             _PLACEMENTS[placement], shape_spacing_factor, 0.0]
+        )
+        for repair in (0.0, 1.0):
+            params[8] = repair
+            if repair:
+                K.seed_bad_shapes(ws.P, ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]), sin2_min, ws.BAD)
+            _run_refine(ws, field, params, max_points, node_bound)
+        # the nodes and elements in space-filling-curve order, for the sweeps that follow (a half of a
+        # split domain is renumbered once joined)
+        if not _split.in_half():
+            K.spatial_renumber(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, nb + 4, int(ws.cnt[0]), int(ws.cnt[1]),
+                               ws.cnt)
+        timings["refine"] = time.perf_counter() - t0
+        if debug:
+            _check(ws, dom, delaunay=True, stage="refinement")
+    return ws
 
 
 def _joined(K, split, size, nb: int, timings: dict, debug: bool, dom, options: dict):
