@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_triangulate import plate_with_holes, polyline
+from test_triangulate import circle, plate_with_holes, polyline
 
 import delvor
 from delvor import _split
@@ -67,11 +67,62 @@ def test_the_chord_joins_the_halves_with_every_side_linked_and_the_holes_on_thei
     assert (n0 | n1) >= set(range(len(dom.points)))
 
 
-def test_a_domain_without_a_chord_clear_of_its_holes_is_refined_in_one_piece():
+def _loop_area(loop):
+    x, y = np.asarray(loop).T
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+@pytest.mark.parametrize("turn", [(1, 1), (1, -1), (-1, 1), (-1, -1)], ids=["ccw-ccw", "ccw-cw", "cw-ccw", "cw-cw"])
+def test_the_halves_cover_the_domain_whichever_way_its_loops_turn(turn):
+    h = 0.004
+    loops = [polyline([(0, 0), (1, 0), (1, 1), (0, 1)], h)[::turn[0]], circle(0.5, 0.5, 0.15, h)[::turn[1]],
+             circle(0.2, 0.5, 0.05, h)[::turn[1]], circle(0.8, 0.8, 0.05, h)[::-turn[1]]]
+    dom = prepare_domain(loops)
+    split = _split.plan(dom, make_size_field(h, dom.bbox), 1e6, len(dom.points) + 4)
+    assert split is not None
+    area = [abs(_loop_area(half[0])) - sum(abs(_loop_area(hole)) for hole in half[1:]) for half in split.loops]
+    assert sum(area) == pytest.approx(dom.area, rel=1e-12)
+    assert abs(area[0] - area[1]) < 0.01 * dom.area
+    assert sorted(len(half) for half in split.loops) == [2, 2]  # the small holes, one on each side
+
+
+def test_a_hole_across_the_middle_is_cut_through_and_its_arcs_go_to_either_half():
+    h = 0.004
+    loops = [polyline([(0, 0), (1, 0), (1, 1), (0, 1)], h), circle(0.5, 0.5, 0.15, h)]
+    dom = prepare_domain(loops)
+    split = _split.plan(dom, make_size_field(h, dom.bbox), 1e6, len(dom.points) + 4)
+    assert split is not None
+    # two pieces, from the outer loop to the hole and from the hole to the outer loop, at the middle
+    assert np.count_nonzero(split.path == -1) == 1
+    ends = dom.points[split.path[[0, -1]]]
+    assert np.allclose(ends[:, 0], 0.5, atol=h) and set(ends[:, 1]) == {0.0, 1.0}
+    # neither half has a hole left; their areas are even and sum to the domain's
+    assert [len(half) for half in split.loops] == [1, 1]
+    areas = [abs(_loop_area(half[0])) for half in split.loops]
+    assert sum(areas) == pytest.approx(dom.area, rel=1e-12)
+    assert abs(areas[0] - areas[1]) < 0.01 * dom.area
+    # every hole node in one half or both (the two where the chord meets it)
+    n0, n1 = (set(ids.tolist()) for ids in split.ids)
+    hole = set(range(dom.loop_offsets[1], dom.loop_offsets[2]))
+    assert hole <= n0 | n1 and len(hole & n0 & n1) == 2
+    meshes = [delvor.triangulate(loops, h, threads=k) for k in (2, 3)]
+    m = meshes[0]
+    assert m.info["timings"].get("halves") == 2
+    assert np.array_equal(m.points, meshes[1].points) and np.array_equal(m.triangles, meshes[1].triangles)
+    check_mesh(m.points, m.triangles, m.neighbors, m.boundary, delaunay=True, area=dom.area, n_holes=1, rtol=1e-9)
+    assert np.array_equal(m.points[: len(dom.points)], dom.points)
+    q = m.quality()
+    assert q.gamma_mean >= 0.95 and q.min_angle >= 30.0
+
+
+def test_a_domain_without_a_line_across_it_that_meets_each_loop_at_most_twice_is_refined_in_one_piece():
+    # a C-shaped hole: every line across the middle 40 % of either side meets it four times
+    c_hole = [(0.2, 0.2), (0.8, 0.2), (0.8, 0.72), (0.75, 0.72), (0.75, 0.25), (0.25, 0.25), (0.25, 0.75),
+              (0.75, 0.75), (0.75, 0.78), (0.8, 0.78), (0.8, 0.8), (0.2, 0.8)]
     outer = polyline([(0, 0), (1, 0), (1, 1), (0, 1)], 0.004)
-    hole = polyline([(0.25, 0.25), (0.25, 0.75), (0.75, 0.75), (0.75, 0.25)], 0.004)
+    hole = polyline(c_hole, 0.004)
     dom = prepare_domain([outer, hole])
-    assert _split.plan(dom, make_size_field(0.004, dom.bbox), 1e6, len(dom.points) + 4) is None
+    assert _split.plan(dom, make_size_field(0.0035, dom.bbox), 1e6, len(dom.points) + 4) is None
     m = delvor.triangulate([outer, hole], 0.0035, threads=2)
     assert "halves" not in m.info["timings"]
     check_mesh(m.points, m.triangles, m.neighbors, m.boundary, delaunay=True)

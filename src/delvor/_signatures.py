@@ -7,259 +7,265 @@ Written by ``python -m delvor.precompile --record`` (do not edit by hand); read 
 
 SIGNATURES = {
     'delvor.cad._field:_propagate': {
-        'seconds': 2.16,
+        'seconds': 2.52,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), float64, float64, float64, float64, float64, int64, int64, float64)",
         ],
     },
     'delvor.cad._nurbs:_interval_lengths': {
-        'seconds': 1.29,
+        'seconds': 1.64,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 3, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), float64, Array(float64, 1, 'C', False, aligned=True), Array(bool, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.cad._nurbs:_parameters_at': {
-        'seconds': 0.51,
+        'seconds': 0.47,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 3, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), float64, int64, Array(float64, 1, 'C', False, aligned=True), Array(bool, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.cad._nurbs:_pieces': {
-        'seconds': 0.70,
+        'seconds': 0.61,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 3, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), int64)",
         ],
     },
     'delvor.cad._nurbs:_taylor_pieces': {
-        'seconds': 2.77,
+        'seconds': 4.63,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True), int64)",
         ],
     },
     'delvor.cad._sizing:cross_face_pass': {
-        'seconds': 4.72,
+        'seconds': 5.33,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), float64, float64)",
         ],
     },
     'delvor.cad._sizing:feature_apply': {
-        'seconds': 3.36,
+        'seconds': 2.96,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(bool, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), float64, Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.cad._sizing:feature_samples': {
-        'seconds': 0.74,
+        'seconds': 0.62,
         'signatures': [
             "(Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.cad._sizing:fine_edge_grids': {
-        'seconds': 3.85,
+        'seconds': 4.27,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(bool, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), float64, Array(float64, 1, 'C', False, aligned=True), float64, float64)",
         ],
     },
     'delvor.cad._sizing:grade_edges': {
-        'seconds': 0.26,
+        'seconds': 0.35,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), float64, float64, Array(float64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.cad._sizing:interp_pieces': {
-        'seconds': 0.41,
+        'seconds': 0.50,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True))",
         ],
     },
     'delvor.cad._sizing:loop_node_sizes': {
-        'seconds': 0.23,
+        'seconds': 0.21,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.cad._sizing:match_vertices': {
-        'seconds': 0.63,
+        'seconds': 0.51,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(bool, 1, 'C', False, aligned=True), float64, float64, Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.cad._sizing:place_pieces': {
-        'seconds': 0.85,
+        'seconds': 0.62,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.adapt:refine_candidates': {
-        'seconds': 1.14,
+        'seconds': 0.76,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), int64, int64, Array(float64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), bool)",
         ],
     },
     'delvor.kernel.adapt:split_boundary_side': {
-        'seconds': 1.24,
+        'seconds': 1.17,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), int64, int64, float64, float64, float64, bool)",
         ],
     },
     'delvor.kernel.constrain:flag_segments': {
-        'seconds': 0.70,
+        'seconds': 0.74,
         'signatures': [
             "(Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True), int64)",
         ],
     },
     'delvor.kernel.constrain:lawson': {
-        'seconds': 1.74,
+        'seconds': 1.43,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), int64, int64, Array(int32, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.constrain:recover_segments': {
-        'seconds': 2.56,
+        'seconds': 3.07,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True), int64)",
         ],
     },
     'delvor.kernel.constrain:remove_exterior': {
-        'seconds': 0.85,
+        'seconds': 0.83,
         'signatures': [
             "(Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), int64, int64)",
         ],
     },
     'delvor.kernel.insert:boundary_triangulation': {
-        'seconds': 3.42,
+        'seconds': 4.72,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), int64, Array(int64, 1, 'C', False, aligned=True), int64)",
         ],
     },
     'delvor.kernel.intersect:check_coordinates': {
-        'seconds': 0.35,
+        'seconds': 0.32,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), float64, float64, Array(int64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.intersect:find_duplicate': {
-        'seconds': 1.02,
+        'seconds': 0.83,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True),)",
         ],
     },
     'delvor.kernel.intersect:find_duplicate_pairwise': {
-        'seconds': 0.13,
+        'seconds': 0.09,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True),)",
         ],
     },
     'delvor.kernel.intersect:find_intersection': {
-        'seconds': 4.23,
+        'seconds': 3.18,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.intersect:find_intersection_pairwise': {
-        'seconds': 1.27,
+        'seconds': 0.89,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.intersect:first_collinear_loop': {
-        'seconds': 0.31,
+        'seconds': 0.21,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.intersect:locate_points': {
-        'seconds': 1.31,
+        'seconds': 1.04,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.intersect:loop_areas': {
-        'seconds': 0.39,
+        'seconds': 0.31,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.intersect:loop_orientations': {
-        'seconds': 0.50,
+        'seconds': 0.38,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.locate:hilbert_keys': {
-        'seconds': 0.61,
+        'seconds': 0.45,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), int64)",
         ],
     },
     'delvor.kernel.locate:spatial_renumber': {
-        'seconds': 2.44,
+        'seconds': 2.09,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), int64, int64, int64, Array(int64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.refine:refine': {
-        'seconds': 6.71,
+        'seconds': 6.43,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.refine:seed_bad_shapes': {
-        'seconds': 0.25,
+        'seconds': 0.17,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), int64, float64, Array(uint8, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.refine:seed_queue': {
-        'seconds': 0.28,
+        'seconds': 0.33,
         'signatures': [
             "(Array(int32, 2, 'A', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), int64)",
         ],
     },
     'delvor.kernel.sizing_kernel:grid_sizes': {
-        'seconds': 0.56,
+        'seconds': 0.41,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.smooth:block_adjacency': {
-        'seconds': 0.23,
+        'seconds': 0.18,
         'signatures': [
             "(Array(int32, 2, 'A', False, aligned=True), int64, int64, int64, int64, Array(uint8, 2, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.smooth:cache_shapes': {
-        'seconds': 0.62,
+        'seconds': 0.66,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), int64, Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), int64)",
         ],
     },
     'delvor.kernel.smooth:cache_star_shapes': {
-        'seconds': 0.45,
+        'seconds': 0.47,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), int64, int64, Array(int64, 1, 'C', False, aligned=True), int64, Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.smooth:repair_nodes': {
-        'seconds': 0.25,
+        'seconds': 0.19,
         'signatures': [
             "(Array(int32, 2, 'A', False, aligned=True), int64, Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), int64, int64, float64, float64, Array(uint8, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.smooth:smooth_pass': {
-        'seconds': 1.46,
+        'seconds': 1.94,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), int64, int64, Array(int64, 1, 'C', False, aligned=True), int64, float64, float64, float64, Array(int64, 1, 'C', False, aligned=True), int64, Array(int32, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True))",
         ],
     },
+    'delvor.kernel.topology:append_mesh': {
+        'seconds': 0.51,
+        'signatures': [
+            "(Array(float64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), int64, int64, Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), int64, Array(float64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True), int64)",
+        ],
+    },
     'delvor.kernel.topology:compact_elements': {
-        'seconds': 0.43,
+        'seconds': 0.33,
         'signatures': [
             "(Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), int64, int64, int64)",
         ],
     },
     'delvor.kernel.topology:find_edge': {
-        'seconds': 0.44,
+        'seconds': 0.43,
         'signatures': [
             "(Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), int64, int64, int64)",
         ],

@@ -1,26 +1,31 @@
 """Refinement of a large domain in two halves at the same time, joined along a chord of nodes.
 
-A straight chord between two nodes of the outer loop cuts the domain in two: it crosses the bounding
-box's longer side at its middle or up to a fifth off it (the shorter side if no such chord exists), meets
-the outer loop at 30 degrees or more, touches no segment and passes no other boundary node closer than
-the size. Nodes are placed along it at the target size; each half (its part of the outer loop, the chord, the holes inside
-it) is then meshed by :func:`delvor.triangulate` up to the end of refinement, the two halves at the same
-time (the kernels release the GIL), and the halves are joined along the chord: its nodes become interior
-nodes and its sides ordinary ones, which the Delaunay flips and the smoothing of the whole then treat as
-any other. Each half is the paper's algorithm on its own (boundary triangulation, the element sweep). A
-domain is split only when ``delvor.triangulate`` has two threads or more: the halves are always two, so
-the mesh is the same for any such number; with one thread the domain is refined in one piece (meshing
-the halves one after the other would cost about a tenth more than that).
+A straight line across the domain cuts it in two halves of about equal area: the line is one of the
+lines across the bounding box's longer or shorter side between 30 and 70 % of it, the most even one for
+which a chord can be laid. The chord runs between two nodes of the outer loop, where the line crosses it
+(exactly twice); where the line crosses a hole (exactly twice) the chord is broken there, the hole's
+boundary between the two crossings going to each half (so a hole in the middle of a part does not keep
+the cut off the middle). Each piece of the chord runs between two boundary nodes, meets their loops at
+30 degrees or more, touches no segment and passes no other boundary node closer than the size. Nodes are
+placed along each piece at the target size; each half (its part of the outer loop, the chord's pieces
+and the crossed holes' arcs, the holes inside it) is then meshed by :func:`delvor.triangulate`'s steps
+up to the end of refinement and renumbered along its own Hilbert curve, the two halves at the same time
+(the kernels release the GIL), and the halves' workspaces are joined along the chord: its nodes become
+interior nodes and its sides ordinary ones, which the Delaunay flips and the smoothing of the whole then
+treat as any other. Each half is the paper's algorithm on its own (boundary triangulation, the element
+sweep). A domain is split only when ``delvor.triangulate`` has two threads or more: the halves are
+always two, so the mesh is the same for any such number; with one thread the domain is refined in one
+piece (meshing the halves one after the other would cost about a tenth more than that).
 
 Only a domain with an explicit size (a number or a field; not the implicit spacing of eq. 5, whose
 background is the whole boundary triangulation) and at least ``MIN_NODES`` expected nodes is split, and
-only where such a chord exists; any other is refined in one piece.
+only where such a chord exists; any other is refined in one piece. The halves are balanced by area, not
+by the size field's node count: under a strongly graded field they may differ more.
 """
 
 from __future__ import annotations
 
 import math
-import threading
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
@@ -28,10 +33,12 @@ import numpy as np
 
 #: expected nodes from which a domain is refined in two halves
 MIN_NODES = 60_000
-# the chord keeps every boundary node (other than its ends) at least this many sizes away
+# every chord piece keeps every boundary node (other than its ends and their neighbours) this many sizes away
 _CLEARANCE = 1.0
-# set in a thread while it meshes a half: a half is never split again
-_IN_HALF = threading.local()
+# the lines tried: across each side of the bounding box, from 30 to 70 % of it in steps of 0.5 %
+_CUTS = np.linspace(0.3, 0.7, 81)
+# a line across the bounding box's shorter side is taken only when this much more even (share of the area)
+_SHORTER_SIDE = 0.02
 
 
 @dataclass
@@ -41,101 +48,169 @@ class Split:
 
     loops: tuple  # (loops of half 0, loops of half 1)
     ids: tuple  # (global ids of half 0's boundary nodes, same for half 1)
-    chord: np.ndarray  # the chord's interior nodes, (n, 2), from a to b
-    path: np.ndarray  # global ids along the chord: a, chord nodes, b
-
-
-def in_half() -> bool:
-    """Whether this thread is meshing a half (which is refined only: renumbered and smoothed once joined)."""
-    return getattr(_IN_HALF, "active", False)
+    chord: np.ndarray  # the chord's interior nodes, (n, 2), piece after piece from a to b
+    path: np.ndarray  # global ids along the chord from a to b, -1 where it is broken by a hole
 
 
 def plan(dom, field, estimate: float, chord_base: int) -> Split | None:
     """The two halves of ``dom`` (a :class:`delvor.domain.Domain`, at unit scale), or None.
 
-    The chord is looked for across the longer side of the bounding box first, at its middle, then ever
-    further from it (in steps of 1 % of the side, up to 20 %), then across the shorter side."""
-    if field.implicit or estimate < MIN_NODES or in_half():
+    The lines are tried from the most even split of the area on; one across the shorter side of the
+    bounding box has to be ``_SHORTER_SIDE`` more even to come first."""
+    if field.implicit or estimate < MIN_NODES:
         return None
     xmin, ymin, xmax, ymax = dom.bbox
-    lo, hi = (xmin, ymin), (xmax, ymax)
-    axes = (0, 1) if xmax - xmin >= ymax - ymin else (1, 0)
-    for axis in axes:
-        for k in range(41):
-            f = 0.5 + (k + 1) // 2 * 0.01 * (1 if k % 2 else -1)
-            found = _plan_at(dom, field, axis, lo[axis] + f * (hi[axis] - lo[axis]), chord_base)
-            if found is not None:
-                return found
+    lo, hi = np.array([xmin, ymin]), np.array([xmax, ymax])
+    longer = 0 if xmax - xmin >= ymax - ymin else 1
+    P = dom.points[dom.segments[:, 0]]
+    Q = dom.points[dom.segments[:, 1]]
+    tries = []
+    for axis in (0, 1):
+        cuts = lo[axis] + _CUTS * (hi[axis] - lo[axis])
+        share = _area_below(P, Q, axis, cuts) / dom.area
+        penalty = 0.0 if axis == longer else _SHORTER_SIDE
+        tries += [(abs(f - 0.5) + penalty, axis, c) for f, c in zip(share.tolist(), cuts.tolist())]
+    tries.sort()
+    for _, axis, cut in tries:
+        found = _plan_at(dom, field, axis, cut, chord_base)
+        if found is not None:
+            return found
     return None
 
 
+def _area_below(P, Q, axis: int, cuts: np.ndarray) -> np.ndarray:
+    """The domain's area where coordinate ``axis`` < each cut, by Green's theorem: the integral of
+    min(coordinate, cut) along the oriented segments ``P -> Q``, by the trapezoid rule (exact but for the
+    segments that the line crosses), as sum(w * min(u, cut)) over the segments' ends u with prefix sums."""
+    dv = Q[:, 1 - axis] - P[:, 1 - axis]
+    u = np.concatenate([P[:, axis], Q[:, axis]])
+    w = 0.5 * np.concatenate([dv, dv])
+    order = np.argsort(u)
+    u, w = u[order], w[order]
+    below_wu = np.concatenate([[0.0], np.cumsum(w * u)])
+    below_w = np.concatenate([[0.0], np.cumsum(w)])
+    k = np.searchsorted(u, cuts)  # ends below each cut
+    total = (below_wu[k] + cuts * (below_w[-1] - below_w[k]))
+    return total if axis == 0 else -total
+
+
+def _crossings(pts, ring, axis: int, cut: float):
+    """Where the closed ring (node ids in order) crosses the line ``coordinate axis = cut``: for each
+    crossing, the ring position of the nearer of the two nodes and the other coordinate there."""
+    c = pts[ring, axis] - cut
+    nxt = np.roll(np.arange(len(ring)), -1)
+    at = np.flatnonzero((c < 0) != (c[nxt] < 0))
+    near, along = [], []
+    for k in at.tolist():
+        j = int(nxt[k])
+        near.append(k if abs(c[k]) <= abs(c[j]) else j)
+        w = c[k] / (c[k] - c[j])
+        along.append(float(pts[ring[k], 1 - axis] + w * (pts[ring[j], 1 - axis] - pts[ring[k], 1 - axis])))
+    return near, along
+
+
 def _plan_at(dom, field, axis: int, cut: float, chord_base: int) -> Split | None:
-    """The halves of a chord that crosses the line ``coordinate axis = cut``, or None."""
+    """The halves of a chord along the line ``coordinate axis = cut``, or None."""
     pts = dom.points
     off = dom.loop_offsets
     seg = dom.segments
-    # the outer loop counter-clockwise: its segments (oriented by prepare_domain) give the order
-    ring = seg[off[0]:off[1], 0]
-    c = pts[ring, axis] - cut
-    nxt = np.roll(np.arange(len(ring)), -1)
-    crossing = np.flatnonzero((c < 0) != (c[nxt] < 0))
-    if len(crossing) != 2:  # the outer loop meets the line more than twice (or not at all): no chord
+    # each loop's nodes in the order of its segments (outer loop counter-clockwise, holes clockwise): a loop
+    # given the other way round keeps its nodes, its segments run backwards (t + 1 -> t)
+    rings = []
+    for k in range(len(off) - 1):
+        nodes = np.arange(off[k], off[k + 1])
+        rings.append(nodes if seg[off[k], 0] == off[k] else nodes[::-1])
+    near, along = _crossings(pts, rings[0], axis, cut)
+    if len(near) != 2 or near[0] == near[1]:  # the outer loop meets the line more than twice (or not at all)
         return None
-    ends = []
-    for k in crossing.tolist():
-        j = nxt[k]
-        ends.append(k if abs(c[k]) <= abs(c[j]) else j)
-    ia, ib = ends
-    if ia == ib:
-        return None
-    a, b = int(ring[ia]), int(ring[ib])
-    pa, pb = pts[a], pts[b]
-    length = float(np.hypot(*(pb - pa)))
-    # nodes along the chord: equal steps of about the size there
-    s = np.linspace(0.0, 1.0, 65)
-    h = field.at(pa + s[:, None] * (pb - pa))
-    if not np.all(np.isfinite(h)) or np.any(h <= 0):
-        return None
-    n = max(2, round(length * float(np.trapezoid(1.0 / h, s))))
-    t = np.linspace(0.0, 1.0, n + 1)[1:-1]
-    chord = pa + t[:, None] * (pb - pa)
-    near = [int(ring[(i + d) % len(ring)]) for i in (ia, ib) for d in (-1, 1)]
-    if not _clear(pts, seg, a, b, near, _CLEARANCE * float(h.min())):
-        return None
-    # the two halves of the outer loop: a .. b and b .. a, counter-clockwise
-    if ia < ib:
-        part0 = ring[ia:ib + 1]
-        part1 = np.concatenate([ring[ib:], ring[:ia + 1]])
-    else:
-        part0 = np.concatenate([ring[ia:], ring[:ib + 1]])
-        part1 = ring[ib:ia + 1]
-    cid = chord_base + np.arange(len(chord))
-    loops0 = [np.concatenate([pts[part0], chord[::-1]])]
-    ids0 = [part0, cid[::-1]]
-    loops1 = [np.concatenate([pts[part1], chord])]
-    ids1 = [part1, cid]
-    # each hole lies wholly on one side of the chord (no segment meets it): by its first node
-    for k in range(1, len(off) - 1):
-        hole = np.arange(off[k], off[k + 1])
-        if _side(pa, pb, pts[hole[0]]) < 0:  # to the right of a -> b: inside the part a .. b (counter-clockwise)
-            loops0.append(pts[hole])
-            ids0.append(hole)
-        else:
-            loops1.append(pts[hole])
-            ids1.append(hole)
-    path = np.concatenate([[a], cid, [b]])
-    return Split((loops0, loops1), (np.concatenate(ids0), np.concatenate(ids1)), chord, path)
+    if along[0] > along[1]:
+        near, along = near[::-1], along[::-1]
+    # the ring positions of the chord's ends on their loops, from a to b: (loop, entry, exit) per crossed
+    # hole, in the order the line meets them
+    crossed = []
+    for k in range(1, len(rings)):
+        hn, ha = _crossings(pts, rings[k], axis, cut)
+        if len(hn) == 0:
+            continue
+        if len(hn) != 2 or hn[0] == hn[1] or not (along[0] < min(ha) and max(ha) < along[1]):
+            return None
+        crossed.append((min(ha), k, hn[int(ha[1] < ha[0])], hn[int(ha[1] >= ha[0])]))
+    crossed.sort()
+    ends = [(0, near[0])]  # (loop, ring position) of each piece's ends, in order from a to b
+    for _, k, entry, leave in crossed:
+        ends += [(k, entry), (k, leave)]
+    ends.append((0, near[1]))
+    # the pieces: ends 0-1, 2-3, ... each with nodes at about the size along it
+    pieces = []
+    for e0, e1 in zip(ends[0::2], ends[1::2]):
+        (k0, i0), (k1, i1) = e0, e1
+        a, b = int(rings[k0][i0]), int(rings[k1][i1])
+        pa, pb = pts[a], pts[b]
+        s = np.linspace(0.0, 1.0, 65)
+        h = field.at(pa + s[:, None] * (pb - pa))
+        if not np.all(np.isfinite(h)) or np.any(h <= 0):
+            return None
+        length = float(np.hypot(*(pb - pa)))
+        n = max(2, round(length * float(np.trapezoid(1.0 / h, s))))
+        nodes = pa + np.linspace(0.0, 1.0, n + 1)[1:-1, None] * (pb - pa)
+        ring0, ring1 = rings[k0], rings[k1]
+        beside = [int(ring0[(i0 + d) % len(ring0)]) for d in (-1, 1)] + [int(ring1[(i1 + d) % len(ring1)]) for d in (-1, 1)]
+        if not _clear(pts, seg, a, b, beside, _CLEARANCE * float(h.min())):
+            return None
+        pieces.append((a, b, nodes))
+    chord = np.concatenate([nodes for _, _, nodes in pieces])
+    # global ids of each piece's interior nodes, and the path from a to b (-1 across each hole)
+    first = chord_base + np.cumsum([0] + [len(nodes) for _, _, nodes in pieces])
+    cid = [np.arange(first[j], first[j + 1]) for j in range(len(pieces))]
+    path = []
+    for j, (a, b, _) in enumerate(pieces):
+        path += ([-1] if j else []) + [a, *cid[j].tolist(), b]
+    coords = np.concatenate([pts, np.zeros((chord_base - len(pts), 2)), chord])
 
+    def arc(k, i_from, i_to):
+        """Hole k's nodes from ring position i_from forward to i_to (both included)."""
+        ring = rings[k]
+        return ring[np.arange(i_from, i_to + (len(ring) if i_to < i_from else 0) + 1) % len(ring)]
 
-def _side(pa, pb, p) -> float:
-    """> 0 when p is to the left of a -> b (the side of the outer loop's part a .. b)."""
-    return float((pb[0] - pa[0]) * (p[1] - pa[1]) - (pb[1] - pa[1]) * (p[0] - pa[0]))
+    # half 0 lies to the right of the direction a -> b: the outer loop from a to b (counter-clockwise), then
+    # back along the chord, around each crossed hole on its side; half 1 the outer loop from b to a, then
+    # forward along the chord. Either way a crossed hole's arc runs forward along its ring (clockwise).
+    ia, ib = ends[0][1], ends[-1][1]
+    ring = rings[0]
+    part0 = ring[np.arange(ia, ib + (len(ring) if ib < ia else 0) + 1) % len(ring)]
+    part1 = ring[np.arange(ib, ia + (len(ring) if ia < ib else 0) + 1) % len(ring)]
+    ids0 = [part0]
+    for j in range(len(pieces) - 1, -1, -1):
+        ids0.append(cid[j][::-1])
+        if j:
+            (k, i_entry), (_, i_leave) = ends[2 * j - 1], ends[2 * j]
+            ids0.append(arc(k, i_leave, i_entry))
+    ids1 = [part1]
+    for j in range(len(pieces)):
+        ids1.append(cid[j])
+        if j < len(pieces) - 1:
+            (k, i_entry), (_, i_leave) = ends[2 * j + 1], ends[2 * j + 2]
+            ids1.append(arc(k, i_entry, i_leave))
+    loops0 = [np.concatenate(ids0)]
+    loops1 = [np.concatenate(ids1)]
+    # a hole the line does not cross lies wholly on one side of it: half 0's side is that of part0's far node
+    right = np.sign(pts[part0, axis] - cut)
+    side0 = right[np.argmax(np.abs(pts[part0, axis] - cut))]
+    cut_holes = {k for _, k, _, _ in crossed}
+    for k in range(1, len(rings)):
+        if k in cut_holes:
+            continue
+        hole = np.arange(off[k], off[k + 1])  # in input order
+        (loops0 if np.sign(pts[hole[0], axis] - cut) == side0 else loops1).append(hole)
+    ids = (np.concatenate(loops0), np.concatenate(loops1))
+    loops = ([coords[ids_] for ids_ in loops0], [coords[ids_] for ids_ in loops1])
+    return Split(loops, ids, chord, np.array(path, dtype=np.int64))
 
 
 def _clear(pts, seg, a, b, near, clearance: float) -> bool:
-    """Whether the chord a - b crosses no segment, meets the outer loop at a and b at 30 degrees or more
-    (``near``: the loop's nodes before and after a, then b) and passes every other node at ``clearance``
-    or more."""
+    """Whether the chord piece a - b crosses no segment, meets the loops at a and b at 30 degrees or more
+    (``near``: the loop's nodes before and after a, then those of b) and passes every other node at
+    ``clearance`` or more."""
     pa, pb = pts[a], pts[b]
     d = pb - pa
     L2 = float(d @ d)
@@ -168,63 +243,61 @@ def _clear(pts, seg, a, b, near, clearance: float) -> bool:
     return not bool(np.any((s1 * s2 < 0) & (s3 * s4 < 0)))
 
 
-def mesh_halves(split: Split, size, options: dict):
-    """The two halves meshed up to the end of refinement (``delvor.triangulate`` without smoothing), each
-    in its own thread."""
-    from .triangulate import triangulate
-
-    def one(k):
-        _IN_HALF.active = True
-        try:
-            return triangulate(split.loops[k], size, smooth=False, threads=1, **options)
-        finally:
-            _IN_HALF.active = False
-
+def mesh_halves(split: Split, refine_half):
+    """The two halves refined, each in its own thread: ``refine_half(loops)`` returns a half's workspace
+    after refinement, renumbered (``delvor.triangulate``'s steps 1 to 4 on the half)."""
     with ThreadPoolExecutor(2, thread_name_prefix="delvor-half") as pool:
-        futures = [pool.submit(one, k) for k in (0, 1)]
+        futures = [pool.submit(refine_half, split.loops[k]) for k in (0, 1)]
         return [f.result() for f in futures]
 
 
 def sizes(split: Split, halves, nb: int, n_dummy: int) -> tuple[int, int]:
     """The nodes and elements of the joined mesh (see :func:`join`)."""
-    n = nb + n_dummy + len(split.chord) + sum(m.n_points - len(ids) for m, ids in zip(halves, split.ids))
-    return n, sum(m.n_triangles for m in halves)
+    interior = sum(int(h.cnt[0]) - len(ids) - n_dummy for h, ids in zip(halves, split.ids))
+    return nb + n_dummy + len(split.chord) + interior, sum(int(h.cnt[1]) for h in halves)
 
 
-def join(split: Split, halves, nb: int, n_dummy: int, P, H, T, N, C) -> bool:
-    """The halves as one mesh, written into the kernel's arrays ``P``, ``H``, ``T``, ``N``, ``C`` (rows
-    from 0; :func:`sizes` tells how many) in the kernel's numbering: the domain's ``nb`` boundary nodes,
-    ``n_dummy`` unused ones (the fictitious rectangle's place), the chord's nodes, then each half's interior
-    nodes. Sides along the chord are joined; the others without a neighbour are the domain's segments
-    (``C``). False when a chord side is not found twice (not expected; the domain is then refined whole)."""
+def join(split: Split, halves: list, nb: int, n_dummy: int, ws) -> np.ndarray | None:
+    """The halves' workspaces (each renumbered, without dead slots) as one mesh in the workspace ``ws``
+    (rows from 0; :func:`sizes` tells how many), in the kernel's numbering: the domain's ``nb`` boundary
+    nodes, ``n_dummy`` unused ones (the fictitious rectangle's place), the chord's nodes, then half 0's
+    interior nodes and half 1's, each half in its own order; half 0's elements, then half 1's. The sides
+    along the chord are linked; the others without a neighbour are the domain's segments (``C``). The
+    halves are emptied from the list as they are copied. Returns the elements on either side of the chord
+    (the Delaunay flips start from them), or None when a chord side is not found once in each half (not
+    expected; the domain is then refined whole)."""
+    from .kernel.topology import INDEX, append_mesh
+
+    path = split.path
+    on = np.flatnonzero(path >= 0)
+    pos = np.full(ws.P.shape[0], -1, dtype=INDEX)
+    pos[path[on]] = on  # a hole between two pieces leaves a gap of one position
+    LINK = np.full((len(path) - 1, 2), -1, dtype=np.int64)
+    sides = int(np.count_nonzero((path[:-1] >= 0) & (path[1:] >= 0)))
     start = nb + n_dummy + len(split.chord)
     t_off = 0
-    for m, ids in zip(halves, split.ids):
-        nbk = len(ids)
-        g = np.concatenate([ids, start + np.arange(m.n_points - nbk)])
-        P[g] = m.points  # the halves give the chord's and the domain's nodes the same coordinates
-        if len(m.node_size) == m.n_points:
-            H[g] = m.node_size
-        rows = slice(t_off, t_off + m.n_triangles)
-        T[rows] = g[m.triangles]
-        N[rows] = np.where(m.neighbors >= 0, m.neighbors + t_off, -1)
-        t_off += m.n_triangles
-        start += m.n_points - nbk
-    # join the chord: a side without a neighbour whose ends are consecutive chord-path nodes
-    path = split.path
-    pos = np.full(len(P), -1, dtype=np.int64)
-    pos[path] = np.arange(len(path))
-    free_t, free_i = np.nonzero(N[:t_off] < 0)
-    u = pos[T[free_t, free_i]]
-    v = pos[T[free_t, (free_i + 1) % 3]]
-    on = (u >= 0) & (v >= 0) & (np.abs(u - v) == 1)
-    ft, fi = free_t[on], free_i[on]
-    key = np.minimum(u[on], v[on])
-    order = np.argsort(key, kind="stable")
-    ft, fi, key = ft[order], fi[order], key[order]
-    if len(key) != 2 * (len(path) - 1) or np.any(key[0::2] != key[1::2]):
-        return False
-    N[ft[0::2], fi[0::2]] = ft[1::2]
-    N[ft[1::2], fi[1::2]] = ft[0::2]
-    C[:t_off] = N[:t_off] < 0
-    return True
+    for k, ids in enumerate(split.ids):
+        h = halves[k]
+        halves[k] = None  # its arrays are freed once copied
+        n_k, m_k, nbk = int(h.cnt[0]), int(h.cnt[1]), len(ids)
+        g = np.empty(n_k, dtype=INDEX)
+        g[:nbk] = ids
+        g[nbk:nbk + n_dummy] = -1  # the half's own fictitious nodes: no live element uses them
+        g[nbk + n_dummy:] = start + np.arange(n_k - nbk - n_dummy)
+        listed = append_mesh(h.P, h.H, h.T, h.N, h.VT, n_k, m_k, g, pos, t_off, ws.P, ws.H, ws.T, ws.N, ws.C,
+                             ws.VT, LINK, k)
+        if listed != sides:
+            return None
+        t_off += m_k
+        start += n_k - nbk - n_dummy
+    LINK = LINK[LINK[:, 0] >= 0]
+    if len(LINK) != sides or np.any(LINK[:, 1] < 0):
+        return None
+    t0, i0 = np.divmod(LINK[:, 0], 3)
+    t1, i1 = np.divmod(LINK[:, 1], 3)
+    ws.N[t0, i0] = t1
+    ws.N[t1, i1] = t0
+    ws.C[t0, i0] = 0
+    ws.C[t1, i1] = 0
+    return np.concatenate([t0, t1])
+

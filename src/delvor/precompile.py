@@ -229,7 +229,12 @@ def workloads(cad: bool = True) -> None:
     delvor.triangulate(disc, None)  # the spacing from the boundary (eq. 6)
     delvor.triangulate(disc, lambda x, y: 0.05 + 0.1 * np.abs(x))  # a size field
     delvor.triangulate(notch, 0.25)
-    delvor.triangulate(square, 0.007)  # over 20,000 interior nodes: the sweeps by coloured blocks
+    # over 60,000 nodes on two threads: the halves joined along a chord (delvor._split), then the sweeps
+    # by coloured blocks
+    side = np.linspace(0.0, 1.0, 250, endpoint=False)
+    zero, one = np.zeros_like(side), np.ones_like(side)
+    fine_square = [np.concatenate([np.c_[side, zero], np.c_[one, side], np.c_[1.0 - side, one], np.c_[zero, 1.0 - side]])]
+    delvor.triangulate(fine_square, 0.004, threads=2)
     m = delvor.triangulate(square, 0.2)
     m.quality()
     delvor.refine(m, lambda x, y: 0.05 + 0.1 * x)

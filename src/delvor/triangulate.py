@@ -383,11 +383,8 @@ def _refined_whole(K, dom, field, estimate: float, options: dict, refine: bool, 
             if repair:
                 K.seed_bad_shapes(ws.P, ws.T, ws.Q, ws.INQ, ws.qs, int(ws.cnt[1]), sin2_min, ws.BAD)
             _run_refine(ws, field, params, max_points, node_bound)
-        # the nodes and elements in space-filling-curve order, for the sweeps that follow (a half of a
-        # split domain is renumbered once joined)
-        if not _split.in_half():
-            K.spatial_renumber(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, nb + 4, int(ws.cnt[0]), int(ws.cnt[1]),
-                               ws.cnt)
+        # the nodes and elements in space-filling-curve order, for the sweeps that follow
+        K.spatial_renumber(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, nb + 4, int(ws.cnt[0]), int(ws.cnt[1]), ws.cnt)
         timings["refine"] = time.perf_counter() - t0
         if debug:
             _check(ws, dom, delaunay=True, stage="refinement")
@@ -395,39 +392,49 @@ def _refined_whole(K, dom, field, estimate: float, options: dict, refine: bool, 
 
 
 def _joined(K, split, size, nb: int, timings: dict, debug: bool, dom, options: dict):
-    """The workspace of a domain refined in two halves (:mod:`delvor._split`), as after step 4: the halves
-    joined, the sides along the chord flipped to constrained Delaunay, the nodes and elements renumbered.
-    None when the halves could not be joined (the domain is then refined in one piece)."""
+    """The workspace of a domain refined in two halves (:mod:`delvor._split`), as after step 4: the halves'
+    workspaces joined, the sides along the chord flipped to constrained Delaunay. None when the halves
+    could not be joined (the domain is then refined in one piece)."""
     t0 = time.perf_counter()
     try:
-        halves = _split.mesh_halves(split, size, options)
+        refined = _split.mesh_halves(split, functools.partial(_refined_half, K, size, options))
     except MeshError:  # a half the whole would not fail on (its own limits): the whole in one piece decides
         return None
+    halves = [ws for ws, _ in refined]
+    timings["boundary"] = sum(t["boundary"] for _, t in refined)
+    del refined
     n, m = _split.sizes(split, halves, nb, 4)
+    rs = sum(h.RS for h in halves)
     ws = K.Workspace(nb, max(n, (m + 1) // 2) + 64)
-    if not _split.join(split, halves, nb, 4, ws.P, ws.H, ws.T, ws.N, ws.C):
+    along = _split.join(split, halves, nb, 4, ws)
+    del halves  # copied into ws, and emptied by the join
+    if along is None:
         return None
-    # (VT is set by spatial_renumber below; the flips before it only write it)
     ws.cnt[0] = n
     ws.cnt[1] = m
     ws.cnt[4] = m
-    for slot, key in ((RS_TESTED, "tested"), (RS_INSERTED, "inserted"), (RS_REJECT_LOCATION, "rejected_location"),
-                      (RS_REJECT_SPACING, "rejected_spacing"), (RS_REJECT_SHAPE, "rejected_shape")):
-        ws.RS[slot] = sum(int(h.info.get(key, 0)) for h in halves)
-    timings["boundary"] = sum(h.info["timings"].get("boundary", 0.0) for h in halves)
-    del halves  # their arrays are in the workspace now
+    ws.RS[:] = rs
     # each half is constrained Delaunay; across the chord a side may not be: flips from the elements on it
-    on_chord = np.zeros(n, dtype=bool)
-    on_chord[split.path] = True
-    along = np.flatnonzero(on_chord[ws.T[:m]].sum(axis=1) >= 2)
     ws.STK[: len(along)] = along
     _lawson(ws, len(along))
-    K.spatial_renumber(ws.P, ws.T, ws.N, ws.C, ws.VT, ws.H, nb + 4, n, m, ws.cnt)
     timings["refine"] = time.perf_counter() - t0 - timings["boundary"]
     timings["halves"] = 2
     if debug:
         _check(ws, dom, delaunay=True, stage="joining the two halves")
     return ws
+
+
+def _refined_half(K, size, options: dict, loops) -> tuple[Workspace, dict]:
+    """Steps 1 to 4 on one half of a split domain (its loops at unit scale): the workspace after
+    refinement, renumbered, and the steps' timings."""
+    t_start = time.perf_counter()
+    dom = prepare_domain(loops)
+    field = make_size_field(size, dom.bbox)
+    estimate = field.estimate_nodes(dom.area, dom.bbox)
+    sin2_min = math.sin(math.radians(options["min_angle"])) ** 2
+    timings = {}
+    ws = _refined_whole(K, dom, field, estimate, options, True, sin2_min, t_start, timings, False)
+    return ws, timings
 
 
 def _describe(size, exp: int) -> str:

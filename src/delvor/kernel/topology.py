@@ -228,3 +228,44 @@ def compact_elements(T, N, high, first_dropped, n_dropped):
             u = N[t, i]
             nbr[j, i] = u if dense or u < 0 else new_id[u]
     return tri, nbr
+
+
+@jit
+def append_mesh(Ph, Hh, Th, Nh, VTh, n_nodes, m, g, pos, t_off, P, H, T, N, C, VT, LINK, side):
+    """A compact mesh (``m`` elements, no dead slot, ``n_nodes`` nodes) written into larger arrays: node
+    ``i`` becomes ``g[i]`` (-1: not copied), element ``t`` becomes ``t_off + t``. KLM, NEXT and VT follow;
+    a side without a neighbour is flagged as a segment in ``C``.
+
+    The sides without a neighbour whose two ends are consecutive nodes of a path (``pos[v]``: the
+    position of node ``v`` on it, -1 off it) are listed: ``LINK[k, side]`` = 3 * element + side for the
+    side between path positions k and k + 1. Returns how many were listed (-1 when one was met twice).
+    Used to join the two halves of a split domain along their chord (``delvor._split``)."""
+    for i in range(n_nodes):
+        v = g[i]
+        if v >= 0:
+            P[v, 0] = Ph[i, 0]
+            P[v, 1] = Ph[i, 1]
+            H[v] = Hh[i]
+            VT[v] = VTh[i] + t_off
+    listed = 0
+    for t in range(m):
+        j = t_off + t
+        for i in range(3):
+            T[j, i] = g[Th[t, i]]
+        for i in range(3):
+            u = Nh[t, i]
+            if u >= 0:
+                N[j, i] = u + t_off
+                C[j, i] = 0
+                continue
+            N[j, i] = -1
+            C[j, i] = 1
+            pa = pos[T[j, i]]
+            pb = pos[T[j, nxt(i)]]
+            if pa >= 0 and pb >= 0 and (pa - pb == 1 or pb - pa == 1):
+                k = min(pa, pb)
+                if LINK[k, side] >= 0:
+                    return -1
+                LINK[k, side] = 3 * j + i
+                listed += 1
+    return listed
