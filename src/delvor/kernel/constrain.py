@@ -10,6 +10,8 @@ holes in one flood (section 4, "triangles which lie exterior of the domain shoul
 
 from __future__ import annotations
 
+import numpy as np
+
 from ._jit import jit
 from .insert import CNT_HIGH, CNT_LIVE, release_triangle
 from .predicates import incircle, orient2d
@@ -182,7 +184,7 @@ def is_locally_delaunay(P, T, N, t, i):
     u = N[t, i]
     if u < 0:
         return True
-    j = side_to(N, u, t)
+    j = side_to(N, u, np.int64(t))  # (int64, as at the other calls: side_to compiles once)
     q = T[u, prv(j)]
     a, b, c = T[t, 0], T[t, 1], T[t, 2]
     if incircle(P[a, 0], P[a, 1], P[b, 0], P[b, 1], P[c, 0], P[c, 1], P[q, 0], P[q, 1]) <= 0.0:

@@ -205,7 +205,7 @@ def fan(P, T, N, C, VT, FREE, cnt, v, BLK, n_block, CA, CB, CO, CC, m, NEWT):
         else:
             NEWT[j] = alloc_triangle(T, FREE, cnt)
     for j in range(m, n_block):  # (never for a star-shaped block) give back unused slots
-        release_triangle(T, N, FREE, cnt, BLK[j])
+        release_triangle(T, N, FREE, cnt, np.int64(BLK[j]))
     for j in range(m):
         t = NEWT[j]
         T[t, 0] = CA[j]

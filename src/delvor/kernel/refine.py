@@ -258,7 +258,7 @@ def try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, I
     # segment, and not on a boundary segment (a flat sliver can put its centres at infinity: rejected)
     if not (math.isfinite(xj) and math.isfinite(yj)):
         return OK, TRY_LOCATION
-    tc, code = walk(P, T, N, C, t, xj, yj, max(walk_limit, T.shape[0] + 16), np.bool_(True))
+    tc, code = walk(P, T, N, C, np.int64(t), xj, yj, max(walk_limit, T.shape[0] + 16), np.bool_(True))
     if code == 2:
         return WALK_FAILED, TRY_LOCATION
     if code == 1:
@@ -318,7 +318,7 @@ def try_node(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, I
         return status, TRY_STAR
     cnt[CNT_POINTS] = v + 1
     for k in range(m):
-        _push(Q, INQ, qs, NEWT[k])
+        _push(Q, INQ, qs, np.int64(NEWT[k]))
     return OK, TRY_INSERTED
 
 
@@ -429,7 +429,7 @@ def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ
                                        qs, G, GP, BT, BN, BH, BGT, t, xj, yj, rho, factor, walk_limit)
             if status != OK:
                 if status == FULL_POINTS or status == FULL_TRIANGLES:
-                    _push(Q, INQ, qs, t)
+                    _push(Q, INQ, qs, np.int64(t))
                 return status
             if outcome == TRY_INSERTED:
                 break

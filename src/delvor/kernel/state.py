@@ -33,17 +33,19 @@ class Workspace:
         self.BGT = np.empty(cap_points, dtype=np.int64)  # background element of each node
         self.BGT.fill(-1)
         # the background mesh of the implicit spacing (eq. 6): elements, NEXT, node spacings
-        self.BT = np.zeros((0, 3), dtype=np.int64)
-        self.BN = np.zeros((0, 3), dtype=np.int64)
+        # no background: two unused rows (an empty or one-row array is contiguous, which numba types apart
+        # from the mesh's own KLM and NEXT: the walk would be compiled twice)
+        self.BT, self.BN = klm_next(2)
         self.BH = np.zeros(0, dtype=np.float64)
 
     def set_background(self, T: np.ndarray, N: np.ndarray, H: np.ndarray) -> None:
         """The background mesh for eq. (6): compact elements and NEXT over the current node ids.
 
-        Copied when read-only (a Mesh2D's arrays are): numba types a read-only array apart, and the
-        refinement kernel would be compiled a second time for it."""
-        self.BT = np.require(T, np.int64, ["C", "W"])
-        self.BN = np.require(N, np.int64, ["C", "W"])
+        Copied into the layout of the mesh's own KLM and NEXT (``topology.klm_next``, int32), so that the
+        walk through the background is the walk through the mesh, compiled once."""
+        self.BT, self.BN = klm_next(len(T))
+        self.BT[:] = T
+        self.BN[:] = N
         self.BH = np.require(H, np.float64, ["C", "W"])
         self.BGT[:] = -1
         self.BGT[self.BT.ravel()] = np.repeat(np.arange(len(self.BT)), 3)
