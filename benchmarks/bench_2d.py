@@ -339,8 +339,12 @@ PROBE_NOTE = ("- probe: the worker's time to sort a fixed array of 2^20 doubles 
 
 
 def probe_cell(r: dict) -> str:
-    """The probe column of a result row, in ms."""
-    return fmt(None if r.get("probe_s") is None else 1e3 * r["probe_s"], ".1f")
+    """The probe column of a result row, in ms (the lowest and highest over the rounds, if several)."""
+    probes = r.get("probes") or ([r["probe_s"]] if r.get("probe_s") is not None else [])
+    if not probes:
+        return fmt(None, ".1f")
+    lo, hi = 1e3 * min(probes), 1e3 * max(probes)
+    return f"{lo:.1f}" if f"{lo:.1f}" == f"{hi:.1f}" else f"{lo:.1f} to {hi:.1f}"
 
 
 def worker(mesher: str, case_path: str, out_path: str, repeat: int, baseline: bool) -> None:
@@ -538,6 +542,10 @@ def main(argv=None) -> int:
     ap.add_argument("--sizes", choices=("small", "all"), default="small",
                     help="plate with holes at ~80k triangles (small) or also ~300k and ~1M (all)")
     ap.add_argument("--repeat", type=int, default=3, help="timed calls per mesher and case (median reported)")
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="rounds of workers per case, the meshers taking turns: each reported time is the median "
+                         "of the rounds' medians and each ratio the median of the rounds' ratios (a round's "
+                         "workers run within seconds of each other, so a slower spell of the machine is shared)")
     ap.add_argument("--meshers", default=",".join(MESHERS), help=f"comma-separated subset of {','.join(MESHERS)}")
     ap.add_argument("--only", default=None, help="comma-separated case names to run")
     ap.add_argument("--gmsh-max", type=int, default=400_000, help="skip Gmsh above this many triangles")
@@ -583,33 +591,53 @@ def main(argv=None) -> int:
         cpath = tmp / f"{case['name']}.json"
         cpath.write_text(json.dumps(case))
         est = expected_triangles(case)
-        results = {}
-        for m in meshers:
-            if m in GMSH_ALGORITHM:
-                # Gmsh's count is close to the equilateral estimate (Triangle's area bound gives more)
-                if est > args.gmsh_max:
+        results: dict = {}
+        samples: dict = {m: [] for m in meshers}  # each round's median time
+        for rnd in range(args.rounds):
+            for m in meshers:
+                if m in GMSH_ALGORITHM and est > args.gmsh_max:
+                    # Gmsh's count is close to the equilateral estimate (Triangle's area bound gives more)
                     results[m] = dict(skipped=f"skipped: ~{est:,.0f} triangles expected > --gmsh-max {args.gmsh_max:,}")
                     continue
-            print(f"{case['name']} / {m} ...", file=sys.stderr, flush=True)
-            opath = str(tmp / f"{case['name']}-{m}")
-            r = run_worker(args, m, str(cpath), opath)
-            if "error" not in r and Path(opath + ".npz").exists():
-                with np.load(opath + ".npz") as z:
-                    pts, tri = z["points"], z["triangles"]
-                r["n_tri"] = len(tri)
-                r["n_pts"] = len(pts)
-                r["time"] = float(np.median(r["times"]))
-                r.update(quality(pts, tri, reference_size(case, pts)))
-                r["boundary"] = boundary_kept(case, pts, tri)
-                r["area_err"] = abs(r["area"] - domain_area(case["loops"])) / domain_area(case["loops"])
-                if base.get(m) is not None:
-                    r["mem"] = max(0, r["maxrss"] - base[m])
+                if "error" in results.get(m, {}):
+                    continue
+                label = f" (round {rnd + 1} of {args.rounds})" if args.rounds > 1 else ""
+                print(f"{case['name']} / {m}{label} ...", file=sys.stderr, flush=True)
+                opath = str(tmp / f"{case['name']}-{m}")
+                r = run_worker(args, m, str(cpath), opath)
+                if "error" in r or not Path(opath + ".npz").exists():
+                    results[m] = r if "error" in r else dict(r, error="the worker wrote no mesh")
+                    continue
+                samples[m].append(float(np.median(r["times"])))
+                if m not in results:  # the mesh and its quality from the first round (the same in every round)
+                    with np.load(opath + ".npz") as z:
+                        pts, tri = z["points"], z["triangles"]
+                    r["n_tri"] = len(tri)
+                    r["n_pts"] = len(pts)
+                    r.update(quality(pts, tri, reference_size(case, pts)))
+                    r["boundary"] = boundary_kept(case, pts, tri)
+                    r["area_err"] = abs(r["area"] - domain_area(case["loops"])) / domain_area(case["loops"])
+                    r["probes"] = []
+                    results[m] = r
+                first = results[m]
+                first["maxrss"] = max(first.get("maxrss") or 0, r.get("maxrss") or 0)
+                first["probes"].append(r.get("probe_s"))
                 os.remove(opath + ".npz")
-            results[m] = r
-        ref = results.get("triangle", {}).get("time")
         for m in meshers:
             r = results[m]
-            rows.append((case, m, r, ref))
+            if samples[m] and "error" not in r:
+                r["time"] = float(np.median(samples[m]))
+                if base.get(m) is not None:
+                    r["mem"] = max(0, r["maxrss"] - base[m])
+                r["probes"] = [p for p in r["probes"] if p is not None]
+        ref = samples.get("triangle", [])
+        for m in meshers:
+            r = results[m]
+            ratio = per_tri = None
+            if len(ref) == len(samples[m]) and ref:  # each round's time over Triangle's in the same round
+                ratio = float(np.median([t / t_ref for t, t_ref in zip(samples[m], ref)]))
+                per_tri = ratio * results["triangle"]["n_tri"] / max(r["n_tri"], 1)
+            rows.append((case, m, r, (ratio, per_tri)))
 
     shutil.rmtree(tmp, ignore_errors=True)
     args.load = (load_start, _loadavg())
@@ -632,7 +660,9 @@ def report(args, argv, cases, rows, base) -> str:
         f"- command: `python benchmarks/{cmd}`",
         f"- load average (1/5/15 min) at start {args.load[0]}, at end {args.load[1]} "
         f"({load_note(args.load)})",
-        f"- time: median of {args.repeat} calls in one fresh process per mesher and case; Gmsh single-threaded",
+        f"- time: median of {args.repeat} calls in one fresh process per mesher and case"
+        + (f", {args.rounds} rounds with the meshers taking turns (the median of the rounds' medians; vs Triangle: "
+           "the median of the rounds' ratios)" if args.rounds > 1 else "") + "; Gmsh single-threaded",
         "- delvor: `threads=None`, every usable core: the smoothing sweeps of a mesh with 20,000 interior nodes "
         "or more by coloured node blocks, and a domain of 60,000 expected nodes or more refined in two halves at "
         "the same time (joined along a chord); delvor-1t: `threads=1`, one thread, the domain in one piece",
@@ -656,11 +686,11 @@ def report(args, argv, cases, rows, base) -> str:
         "",
         "## results",
         "",
-        "| case | mesher | time (ms) | triangles | ns / triangle | vs Triangle | gamma mean | gamma p5 | "
-        "min angle | edges in band | peak mem (MiB) | boundary kept | notes | probe (ms) |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---:|",
+        "| case | mesher | time (ms) | triangles | ns / triangle | vs Triangle | per triangle vs Triangle | "
+        "gamma mean | gamma p5 | min angle | edges in band | peak mem (MiB) | boundary kept | notes | probe (ms) |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---:|",
     ]
-    for case, m, r, ref in rows:
+    for case, m, r, (ratio, per_tri) in rows:
         notes = []
         if "compile_s" in r:
             notes.append(f"JIT compile / cache load {r['compile_s']:.2f} s")
@@ -677,12 +707,12 @@ def report(args, argv, cases, rows, base) -> str:
             msg = msg.replace("|", "\\|").replace("\n", " ")
             if len(msg) > 160:
                 msg = msg[:157] + "..."
-            out.append(f"| {case['name']} | {m} | " + " | ".join(["–"] * 10) + f" | {msg}{'; ' if notes else ''}{'; '.join(notes)} | – |")
+            out.append(f"| {case['name']} | {m} | " + " | ".join(["–"] * 11) + f" | {msg}{'; ' if notes else ''}{'; '.join(notes)} | – |")
             continue
         t = r["time"]
         out.append(
             f"| {case['name']} | {m} | {1e3 * t:.1f} | {r['n_tri']:,} | {1e9 * t / max(r['n_tri'], 1):.0f} | "
-            f"{fmt(ref and t / ref, '.2f')} | {r['gamma_mean']:.4f} | {r['gamma_p05']:.4f} | {r['min_angle']:.2f} | "
+            f"{fmt(ratio, '.2f')} | {fmt(per_tri, '.2f')} | {r['gamma_mean']:.4f} | {r['gamma_p05']:.4f} | {r['min_angle']:.2f} | "
             f"{100 * r['in_band']:.1f} % | {fmt(None if r.get('mem') is None else r['mem'] / 2**20, '.1f')} | {r['boundary']} | "
             f"{'; '.join(notes)} | {probe_cell(r)} |"
         )
