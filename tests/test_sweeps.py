@@ -95,7 +95,9 @@ def test_no_element_joins_two_blocks_of_one_colour_and_every_node_is_swept_once(
         assert 1 < len(plan.classes) <= 8
         order = np.concatenate([nodes for parts in plan.classes for nodes in parts])
         assert np.array_equal(np.sort(order), np.arange(first, m.n_points))
-        assert all(len(parts) <= threads for parts in plan.classes)
+        # one run per colour on one thread; on several, RUNS_PER_THREAD runs per thread, taken as threads come free
+        runs = 1 if threads == 1 else _sweeps.RUNS_PER_THREAD * threads
+        assert all(len(parts) <= runs for parts in plan.classes)
         colour = np.full(m.n_points, -1)
         part_of = np.full(m.n_points, -1)
         for c, parts in enumerate(plan.classes):

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import itertools
 import os
+import queue
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -29,6 +30,9 @@ MIN_NODES = 20_000
 BLOCKS = 256
 
 _RING = 256  # smooth_pass's ring and scratch capacity (as in triangulate)
+#: the blocks of a colour go to the threads in this many runs per thread, taken as threads come free: a
+#: thread that runs slower (a shared machine's cores are not always equal) takes fewer
+RUNS_PER_THREAD = 4
 
 
 def usable_cpus() -> int:
@@ -41,10 +45,11 @@ def usable_cpus() -> int:
 
 
 class SweepPlan:
-    """The colour classes of the node blocks of ``first .. n_points - 1``, each split among the workers.
+    """The colour classes of the node blocks of ``first .. n_points - 1``, each split into runs.
 
-    ``classes[c]`` lists, for colour ``c``, one array of node numbers per worker (its blocks' nodes, block
-    after block). ``threads`` workers share the blocks of a colour by node count.
+    ``classes[c]`` lists, for colour ``c``, the runs of its blocks (each run's nodes, block after block):
+    ``RUNS_PER_THREAD`` runs per thread of about equal node counts, which the ``threads`` workers take as
+    they come free (one run per colour on one thread).
     """
 
     def __init__(self, K, ws, first: int, n_points: int, threads: int) -> None:
@@ -53,10 +58,9 @@ class SweepPlan:
         self.n_points = n_points
         self.threads = max(1, int(threads))
         self.pool = ThreadPoolExecutor(self.threads, thread_name_prefix="delvor-smooth") if self.threads > 1 else None
-        self.scratch = [
-            (np.empty(_RING, dtype=np.int64), np.empty((8, _RING)), np.empty(8, dtype=np.int32))
-            for _ in range(self.threads)
-        ]
+        self.scratch: queue.SimpleQueue = queue.SimpleQueue()  # one set per thread, taken by each run
+        for _ in range(self.threads):
+            self.scratch.put((np.empty(_RING, dtype=np.int64), np.empty((8, _RING)), np.empty(8, dtype=np.int32)))
         self.classes: list[list[np.ndarray]] = []
         self.update(ws)
 
@@ -78,10 +82,11 @@ class SweepPlan:
         self.classes = []
         for c in range(int(colour.max()) + 1):
             blocks = np.flatnonzero(colour == c)
-            # contiguous runs of the colour's blocks, one per worker, of about equal node counts
+            # contiguous runs of the colour's blocks, of about equal node counts
+            runs = 1 if self.threads == 1 else RUNS_PER_THREAD * self.threads
             ends = np.minimum(self.first + (blocks + 1) * size, self.n_points)
             counts = ends - (self.first + blocks * size)
-            cut = np.searchsorted(np.cumsum(counts), counts.sum() * np.arange(1, self.threads) / self.threads)
+            cut = np.searchsorted(np.cumsum(counts), counts.sum() * np.arange(1, runs) / runs)
             parts = []
             for run in np.split(blocks, cut):
                 if len(run):
@@ -96,17 +101,21 @@ class SweepPlan:
         K = self.K
         moved = 0
 
-        def part(k: int, nodes: np.ndarray) -> int:
-            ring, W, stk = self.scratch[k]
-            _, m, _, _ = K.smooth_pass(ws.P, ws.T, ws.N, ws.VT, self.first, self.n_points, nodes, len(nodes),
-                                       relaxation, sin2_min, gamma_floor, ring, _RING, stk, TG, TS, W)
+        def part(nodes: np.ndarray) -> int:
+            scratch = self.scratch.get()
+            try:
+                ring, W, stk = scratch
+                _, m, _, _ = K.smooth_pass(ws.P, ws.T, ws.N, ws.VT, self.first, self.n_points, nodes, len(nodes),
+                                           relaxation, sin2_min, gamma_floor, ring, _RING, stk, TG, TS, W)
+            finally:
+                self.scratch.put(scratch)
             return int(m)
 
         for parts in self.classes:
             if self.pool is None or len(parts) == 1:
-                moved += sum(part(0, nodes) for nodes in parts)
+                moved += sum(part(nodes) for nodes in parts)
             else:
-                futures = [self.pool.submit(part, k, nodes) for k, nodes in enumerate(parts)]
+                futures = [self.pool.submit(part, nodes) for nodes in parts]
                 moved += sum(f.result() for f in futures)
         return moved
 
@@ -116,7 +125,7 @@ class SweepPlan:
         if self.pool is None:
             self.K.cache_shapes(ws.P, ws.T, high, TG, TS, ws.CA, -1)
             return
-        bounds = np.linspace(0, high, self.threads + 1).astype(np.int64).tolist()
+        bounds = np.linspace(0, high, RUNS_PER_THREAD * self.threads + 1).astype(np.int64).tolist()
         futures = [
             self.pool.submit(self.K.cache_shapes, ws.P, ws.T[a:b], b - a, TG[a:b], TS[a:b], ws.CA, -1)
             for a, b in itertools.pairwise(bounds)
