@@ -665,7 +665,7 @@ def report(args, argv, cases, rows, base) -> str:
            "the median of the rounds' ratios)" if args.rounds > 1 else "") + "; Gmsh single-threaded",
         "- delvor: `threads=None`, every usable core: the smoothing sweeps of a mesh with 20,000 interior nodes "
         "or more by coloured node blocks, and a domain of 60,000 expected nodes or more refined in two halves at "
-        "the same time (joined along a chord); delvor-1t: `threads=1`, one thread, the domain in one piece",
+        "the same time (four pieces from 120,000, joined along chords); delvor-1t: `threads=1`, one thread, the domain in one piece",
         "- memory: peak RSS of that process minus the peak of a process with the same imports and warm-up "
         "but no meshing (" + ", ".join(f"{m} {fmt(None if b is None else b / 2**20, '.0f')} MiB" for m, b in base.items()) + ")",
         "- gamma = 2 r_in / R (1 for an equilateral triangle); band: fraction of edges whose length over the "

@@ -28,6 +28,7 @@ def meshes(plate):
 def test_a_large_domain_is_refined_in_two_halves_the_same_with_two_or_three_threads(plate, meshes):
     m1, m2 = meshes[2], meshes[3]
     assert m1.info["timings"].get("halves") == 2
+    assert m1.info["timings"]["pieces"] == 2  # each half below MIN_NODES: not cut again
     assert np.array_equal(m1.points, m2.points) and np.array_equal(m1.triangles, m2.triangles)
     nb = sum(len(loop) for loop in plate)
     assert np.array_equal(m1.points[:nb], np.concatenate(plate))  # the boundary nodes first, as given
@@ -108,6 +109,28 @@ def test_a_hole_across_the_middle_is_cut_through_and_its_arcs_go_to_either_half(
     meshes = [delvor.triangulate(loops, h, threads=k) for k in (2, 3)]
     m = meshes[0]
     assert m.info["timings"].get("halves") == 2
+    assert np.array_equal(m.points, meshes[1].points) and np.array_equal(m.triangles, meshes[1].triangles)
+    check_mesh(m.points, m.triangles, m.neighbors, m.boundary, delaunay=True, area=dom.area, n_holes=1, rtol=1e-9)
+    assert np.array_equal(m.points[: len(dom.points)], dom.points)
+    q = m.quality()
+    assert q.gamma_mean >= 0.95 and q.min_angle >= 30.0
+
+
+def test_a_half_large_enough_is_cut_again_and_the_four_pieces_join_into_one_mesh():
+    h = 0.0028  # about 137,000 nodes: each half above MIN_NODES
+    loops = [polyline([(0, 0), (1, 0), (1, 1), (0, 1)], h), circle(0.5, 0.5, 0.15, h)]
+    dom = prepare_domain(loops)
+    split = _split.plan(dom, make_size_field(h, dom.bbox), 1e6, len(dom.points) + 4)
+    subs = _split.second_level(split, h)
+    assert all(sub is not None for sub in subs)
+    # each half's pieces cover it: their areas sum to the half's
+    for half, sub in zip(split.loops, subs):
+        area = [abs(_loop_area(p[0])) - sum(abs(_loop_area(q)) for q in p[1:]) for p in sub.loops]
+        assert sum(area) == pytest.approx(abs(_loop_area(half[0])) - sum(abs(_loop_area(q)) for q in half[1:]),
+                                          rel=1e-12)
+    meshes = [delvor.triangulate(loops, h, threads=k) for k in (2, 3)]
+    m = meshes[0]
+    assert m.info["timings"]["pieces"] == 4
     assert np.array_equal(m.points, meshes[1].points) and np.array_equal(m.triangles, meshes[1].triangles)
     check_mesh(m.points, m.triangles, m.neighbors, m.boundary, delaunay=True, area=dom.area, n_holes=1, rtol=1e-9)
     assert np.array_equal(m.points[: len(dom.points)], dom.points)

@@ -13,9 +13,12 @@ up to the end of refinement and renumbered along its own Hilbert curve, the two 
 (the kernels release the GIL), and the halves' workspaces are joined along the chord: its nodes become
 interior nodes and its sides ordinary ones, which the Delaunay flips and the smoothing of the whole then
 treat as any other. Each half is the paper's algorithm on its own (boundary triangulation, the element
-sweep). A domain is split only when ``delvor.triangulate`` has two threads or more: the halves are
-always two, so the mesh is the same for any such number; with one thread the domain is refined in one
-piece (meshing the halves one after the other would cost about a tenth more than that).
+sweep). A half with ``MIN_NODES`` expected nodes or more is cut the same way again, and its two pieces
+joined into it the same way: the two threads then share four pieces, each taking the next as it comes
+free, so that a thread that runs slower (a shared machine's cores are not always equal) refines fewer. A
+domain is split only when ``delvor.triangulate`` has two threads or more: the pieces depend on the domain
+and the size only, so the mesh is the same for any such number; with one thread the domain is refined in
+one piece (meshing the halves one after the other would cost about a tenth more than that).
 
 Only a domain with an explicit size (a number or a field; not the implicit spacing of eq. 5, whose
 background is the whole boundary triangulation) and at least ``MIN_NODES`` expected nodes is split, and
@@ -50,6 +53,7 @@ class Split:
     ids: tuple  # (global ids of half 0's boundary nodes, same for half 1)
     chord: np.ndarray  # the chord's interior nodes, (n, 2), piece after piece from a to b
     path: np.ndarray  # global ids along the chord from a to b, -1 where it is broken by a hole
+    n_nodes: int = 0  # the boundary nodes of the domain split
 
 
 def plan(dom, field, estimate: float, chord_base: int) -> Split | None:
@@ -204,7 +208,7 @@ def _plan_at(dom, field, axis: int, cut: float, chord_base: int) -> Split | None
         (loops0 if np.sign(pts[hole[0], axis] - cut) == side0 else loops1).append(hole)
     ids = (np.concatenate(loops0), np.concatenate(loops1))
     loops = ([coords[ids_] for ids_ in loops0], [coords[ids_] for ids_ in loops1])
-    return Split(loops, ids, chord, np.array(path, dtype=np.int64))
+    return Split(loops, ids, chord, np.array(path, dtype=np.int64), len(pts))
 
 
 def _clear(pts, seg, a, b, near, clearance: float) -> bool:
@@ -243,12 +247,39 @@ def _clear(pts, seg, a, b, near, clearance: float) -> bool:
     return not bool(np.any((s1 * s2 < 0) & (s3 * s4 < 0)))
 
 
-def mesh_halves(split: Split, refine_half):
-    """The two halves refined, each in its own thread: ``refine_half(loops)`` returns a half's workspace
-    after refinement, renumbered (``delvor.triangulate``'s steps 1 to 4 on the half)."""
+def second_level(split: Split, size) -> list:
+    """Each half's own split (:func:`plan` on the half, at the same size), or None for a half below
+    ``MIN_NODES`` or without a line across it."""
+    from .domain import prepare_domain
+    from .sizing import make_size_field
+
+    out = []
+    for loops in split.loops:
+        half = prepare_domain(loops)
+        field = make_size_field(size, half.bbox)
+        out.append(plan(half, field, field.estimate_nodes(half.area, half.bbox), len(half.points) + 4))
+    return out
+
+
+def mesh_halves(split: Split, size, refine, join_pieces):
+    """The two halves refined at the same time: ``refine(loops)`` gives a piece's workspace after refinement,
+    renumbered (``delvor.triangulate``'s steps 1 to 4 on it). A half large enough is cut again
+    (:func:`second_level`) and its two pieces joined by ``join_pieces(its split, [piece 0, piece 1])``, so
+    that two threads share up to four pieces, each thread taking the next as it comes free: a thread that
+    runs slower (a shared machine's cores are not always equal) refines fewer. The pieces are the same for
+    any thread count from two on, so the mesh is too."""
+    subs = second_level(split, size)
+    tasks = []  # (half, loops)
+    for k in (0, 1):
+        tasks += [(k, loops) for loops in (subs[k].loops if subs[k] is not None else (split.loops[k],))]
     with ThreadPoolExecutor(2, thread_name_prefix="delvor-half") as pool:
-        futures = [pool.submit(refine_half, split.loops[k]) for k in (0, 1)]
-        return [f.result() for f in futures]
+        futures = [pool.submit(refine, loops) for _, loops in tasks]
+        halves = []
+        for k in (0, 1):
+            mine = [f.result() for (kk, _), f in zip(tasks, futures) if kk == k]
+            # half 0's pieces are joined here while the threads refine half 1's
+            halves.append(mine[0] if subs[k] is None else join_pieces(subs[k], mine))
+        return halves, sum(len(sub.loops) if sub is not None else 1 for sub in subs)
 
 
 def sizes(split: Split, halves, nb: int, n_dummy: int) -> tuple[int, int]:

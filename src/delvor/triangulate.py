@@ -172,7 +172,8 @@ def triangulate(
         (``delvor._sweeps``), the mesh the same whatever the number. With two threads or more, a domain
         of 60,000 expected nodes or more (with an explicit size) is refined in two halves at the same time,
         joined along a chord of nodes (``delvor._split``): the mesh is then the same for any number from
-        two on, and ``threads=1`` refines it in one piece (another mesh, as good).
+        two on, and ``threads=1`` refines it in one piece (another mesh, as good). A half of 60,000
+        expected nodes or more is cut again: four pieces, which the threads take as they come free.
     """
     K = _kernel()
     t_start = time.perf_counter()
@@ -393,39 +394,53 @@ def _refined_whole(K, dom, field, estimate: float, options: dict, refine: bool, 
 
 def _joined(K, split, size, nb: int, timings: dict, debug: bool, dom, options: dict):
     """The workspace of a domain refined in two halves (:mod:`delvor._split`), as after step 4: the halves'
-    workspaces joined, the sides along the chord flipped to constrained Delaunay. None when the halves
-    could not be joined (the domain is then refined in one piece)."""
+    workspaces (or, for a half cut again, its two pieces' joined) joined, the sides along the chord flipped
+    to constrained Delaunay. None when the halves could not be joined (the domain is then refined in one
+    piece)."""
     t0 = time.perf_counter()
+    refine_piece = functools.partial(_refined_half, K, size, options)
+    join_pieces = functools.partial(_join_pieces, K)
     try:
-        refined = _split.mesh_halves(split, functools.partial(_refined_half, K, size, options))
-    except MeshError:  # a half the whole would not fail on (its own limits): the whole in one piece decides
+        halves, n_pieces = _split.mesh_halves(split, size, refine_piece, join_pieces)
+        ws, t = _join_pieces(K, split, halves)
+    except MeshError:  # a piece the whole would not fail on (its own limits): the whole in one piece decides
         return None
-    halves = [ws for ws, _ in refined]
-    timings["boundary"] = sum(t["boundary"] for _, t in refined)
-    del refined
+    timings["boundary"] = t["boundary"]
+    timings["refine"] = time.perf_counter() - t0 - timings["boundary"]
+    timings["halves"] = 2
+    timings["pieces"] = n_pieces
+    if debug:
+        _check(ws, dom, delaunay=True, stage="joining the two halves")
+    return ws
+
+
+def _join_pieces(K, split, pieces: list) -> tuple[Workspace, dict]:
+    """Two pieces ``(workspace, timings)`` of ``split`` joined into one workspace (the split domain's
+    numbering, as :func:`_refined_half` would give for it whole), the sides along the chord flipped to
+    constrained Delaunay. Raises KernelFailure when a chord side is not found once in each piece."""
+    halves = [ws for ws, _ in pieces]
+    boundary = sum(t["boundary"] for _, t in pieces)
+    del pieces
+    nb = split.n_nodes
     n, m = _split.sizes(split, halves, nb, 4)
     rs = sum(h.RS for h in halves)
     ws = K.Workspace(nb, max(n, (m + 1) // 2) + 64)
     along = _split.join(split, halves, nb, 4, ws)
     del halves  # copied into ws, and emptied by the join
     if along is None:
-        return None
+        raise KernelFailure("the pieces of a split domain could not be joined along their chord")
     ws.cnt[0] = n
     ws.cnt[1] = m
     ws.cnt[4] = m
     ws.RS[:] = rs
-    # each half is constrained Delaunay; across the chord a side may not be: flips from the elements on it
+    # each piece is constrained Delaunay; across the chord a side may not be: flips from the elements on it
     ws.STK[: len(along)] = along
     _lawson(ws, len(along))
-    timings["refine"] = time.perf_counter() - t0 - timings["boundary"]
-    timings["halves"] = 2
-    if debug:
-        _check(ws, dom, delaunay=True, stage="joining the two halves")
-    return ws
+    return ws, {"boundary": boundary}
 
 
 def _refined_half(K, size, options: dict, loops) -> tuple[Workspace, dict]:
-    """Steps 1 to 4 on one half of a split domain (its loops at unit scale): the workspace after
+    """Steps 1 to 4 on one piece of a split domain (its loops at unit scale): the workspace after
     refinement, renumbered, and the steps' timings."""
     t_start = time.perf_counter()
     dom = prepare_domain(loops)
