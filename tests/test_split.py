@@ -166,3 +166,34 @@ def test_a_half_that_fails_leaves_the_domain_to_be_refined_in_one_piece(plate, m
     assert "halves" not in m.info["timings"]
     check_mesh(m.points, m.triangles, m.neighbors, m.boundary, delaunay=True)
     assert m.quality().gamma_mean >= 0.95
+
+
+def _wavy(rng, cx, cy, r, h, waves, amp, clockwise):
+    n = max(12, int(2 * np.pi * r / h))
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    rr = r * (1 + amp * np.sin(waves * t + rng.uniform(0, 2 * np.pi)))
+    pts = np.c_[cx + rr * np.cos(t), cy + rr * np.sin(t)]
+    return pts[::-1] if clockwise else pts
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_wavy_domains_with_wavy_holes_split_into_pieces_mesh_as_one(seed):
+    # a wavy outer loop and up to four wavy holes, either orientation, at about 300k triangles: the lines
+    # across them meet the loops at any angle, cross holes or pass between them
+    rng = np.random.default_rng(seed)
+    h = 0.005
+    loops = [_wavy(rng, 0, 0, 1.0, h, int(rng.integers(2, 6)), rng.uniform(0, 0.25), rng.random() < 0.5)]
+    centres = []
+    for _ in range(int(rng.integers(1, 5))):
+        cx, cy, r = rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(0.03, 0.2)
+        if all(np.hypot(cx - x, cy - y) > r + s + 0.05 for x, y, s in centres):
+            centres.append((cx, cy, r))
+            loops.append(_wavy(rng, cx, cy, r, h, 3, 0.1, rng.random() < 0.5))
+    dom = prepare_domain(loops)
+    m = delvor.triangulate(loops, h, threads=2)
+    assert m.info["timings"]["pieces"] >= 2
+    check_mesh(m.points, m.triangles, m.neighbors, m.boundary, delaunay=True, area=dom.area,
+               n_holes=len(loops) - 1, rtol=1e-9)
+    assert np.array_equal(m.points[: len(dom.points)], dom.points)
+    q = m.quality()
+    assert q.gamma_mean >= 0.95 and q.min_angle >= 30.0
