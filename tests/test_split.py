@@ -68,6 +68,16 @@ def test_the_chord_joins_the_halves_with_every_side_linked_and_the_holes_on_thei
     assert (n0 | n1) >= set(range(len(dom.points)))
 
 
+def _assert_one_good_mesh(m, dom):
+    """The pieces' mesh is one constrained Delaunay mesh of the domain (its area, its holes), the boundary
+    nodes first as given, at the quality floor."""
+    check_mesh(m.points, m.triangles, m.neighbors, m.boundary, delaunay=True, area=dom.area,
+               n_holes=dom.n_loops - 1, rtol=1e-9)
+    assert np.array_equal(m.points[: len(dom.points)], dom.points)
+    q = m.quality()
+    assert q.gamma_mean >= 0.95 and q.min_angle >= 30.0
+
+
 def _loop_area(loop):
     x, y = np.asarray(loop).T
     return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
@@ -110,10 +120,7 @@ def test_a_hole_across_the_middle_is_cut_through_and_its_arcs_go_to_either_half(
     m = meshes[0]
     assert m.info["timings"].get("halves") == 2
     assert np.array_equal(m.points, meshes[1].points) and np.array_equal(m.triangles, meshes[1].triangles)
-    check_mesh(m.points, m.triangles, m.neighbors, m.boundary, delaunay=True, area=dom.area, n_holes=1, rtol=1e-9)
-    assert np.array_equal(m.points[: len(dom.points)], dom.points)
-    q = m.quality()
-    assert q.gamma_mean >= 0.95 and q.min_angle >= 30.0
+    _assert_one_good_mesh(m, dom)
 
 
 def test_a_half_large_enough_is_cut_again_and_the_four_pieces_join_into_one_mesh():
@@ -132,10 +139,7 @@ def test_a_half_large_enough_is_cut_again_and_the_four_pieces_join_into_one_mesh
     m = meshes[0]
     assert m.info["timings"]["pieces"] == 4
     assert np.array_equal(m.points, meshes[1].points) and np.array_equal(m.triangles, meshes[1].triangles)
-    check_mesh(m.points, m.triangles, m.neighbors, m.boundary, delaunay=True, area=dom.area, n_holes=1, rtol=1e-9)
-    assert np.array_equal(m.points[: len(dom.points)], dom.points)
-    q = m.quality()
-    assert q.gamma_mean >= 0.95 and q.min_angle >= 30.0
+    _assert_one_good_mesh(m, dom)
 
 
 def test_a_domain_without_a_line_across_it_that_meets_each_loop_at_most_twice_is_refined_in_one_piece():
@@ -192,8 +196,4 @@ def test_wavy_domains_with_wavy_holes_split_into_pieces_mesh_as_one(seed):
     dom = prepare_domain(loops)
     m = delvor.triangulate(loops, h, threads=2)
     assert m.info["timings"]["pieces"] >= 2
-    check_mesh(m.points, m.triangles, m.neighbors, m.boundary, delaunay=True, area=dom.area,
-               n_holes=len(loops) - 1, rtol=1e-9)
-    assert np.array_equal(m.points[: len(dom.points)], dom.points)
-    q = m.quality()
-    assert q.gamma_mean >= 0.95 and q.min_angle >= 30.0
+    _assert_one_good_mesh(m, dom)

@@ -113,6 +113,11 @@ def _crossings(pts, ring, axis: int, cut: float):
     return near, along
 
 
+def _run(ring: np.ndarray, i_from: int, i_to: int) -> np.ndarray:
+    """The ring's nodes from position ``i_from`` forward to ``i_to``, both included (around the end)."""
+    return ring[np.arange(i_from, i_to + (len(ring) if i_to < i_from else 0) + 1) % len(ring)]
+
+
 def _plan_at(dom, field, axis: int, cut: float, chord_base: int) -> Split | None:
     """The halves of a chord along the line ``coordinate axis = cut``, or None."""
     pts = dom.points
@@ -171,35 +176,29 @@ def _plan_at(dom, field, axis: int, cut: float, chord_base: int) -> Split | None
         path += ([-1] if j else []) + [a, *cid[j].tolist(), b]
     coords = np.concatenate([pts, np.zeros((chord_base - len(pts), 2)), chord])
 
-    def arc(k, i_from, i_to):
-        """Hole k's nodes from ring position i_from forward to i_to (both included)."""
-        ring = rings[k]
-        return ring[np.arange(i_from, i_to + (len(ring) if i_to < i_from else 0) + 1) % len(ring)]
-
     # half 0 lies to the right of the direction a -> b: the outer loop from a to b (counter-clockwise), then
     # back along the chord, around each crossed hole on its side; half 1 the outer loop from b to a, then
     # forward along the chord. Either way a crossed hole's arc runs forward along its ring (clockwise).
     ia, ib = ends[0][1], ends[-1][1]
-    ring = rings[0]
-    part0 = ring[np.arange(ia, ib + (len(ring) if ib < ia else 0) + 1) % len(ring)]
-    part1 = ring[np.arange(ib, ia + (len(ring) if ia < ib else 0) + 1) % len(ring)]
+    part0 = _run(rings[0], ia, ib)
+    part1 = _run(rings[0], ib, ia)
     ids0 = [part0]
     for j in range(len(pieces) - 1, -1, -1):
         ids0.append(cid[j][::-1])
         if j:
             (k, i_entry), (_, i_leave) = ends[2 * j - 1], ends[2 * j]
-            ids0.append(arc(k, i_leave, i_entry))
+            ids0.append(_run(rings[k], i_leave, i_entry))
     ids1 = [part1]
     for j in range(len(pieces)):
         ids1.append(cid[j])
         if j < len(pieces) - 1:
             (k, i_entry), (_, i_leave) = ends[2 * j + 1], ends[2 * j + 2]
-            ids1.append(arc(k, i_entry, i_leave))
+            ids1.append(_run(rings[k], i_entry, i_leave))
     loops0 = [np.concatenate(ids0)]
     loops1 = [np.concatenate(ids1)]
     # a hole the line does not cross lies wholly on one side of it: half 0's side is that of part0's far node
-    right = np.sign(pts[part0, axis] - cut)
-    side0 = right[np.argmax(np.abs(pts[part0, axis] - cut))]
+    off_cut = pts[part0, axis] - cut
+    side0 = np.sign(off_cut[np.argmax(np.abs(off_cut))])
     cut_holes = {k for _, k, _, _ in crossed}
     for k in range(1, len(rings)):
         if k in cut_holes:

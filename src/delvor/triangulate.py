@@ -215,7 +215,7 @@ def triangulate(
                "seed": seed}
     split = _split.plan(dom, field, estimate, nb + 4) if refine and n_threads >= 2 else None
     if split is not None:
-        ws = _joined(K, split, size, nb, timings, debug, dom, options)
+        ws = _joined(K, split, size, timings, debug, dom, options)
     if ws is None:
         ws = _refined_whole(K, dom, field, estimate, options, refine, sin2_min, t_start, timings, debug)
 
@@ -392,13 +392,13 @@ def _refined_whole(K, dom, field, estimate: float, options: dict, refine: bool, 
     return ws
 
 
-def _joined(K, split, size, nb: int, timings: dict, debug: bool, dom, options: dict):
+def _joined(K, split, size, timings: dict, debug: bool, dom, options: dict):
     """The workspace of a domain refined in two halves (:mod:`delvor._split`), as after step 4: the halves'
     workspaces (or, for a half cut again, its two pieces' joined) joined, the sides along the chord flipped
     to constrained Delaunay. None when the halves could not be joined (the domain is then refined in one
     piece)."""
     t0 = time.perf_counter()
-    refine_piece = functools.partial(_refined_half, K, size, options)
+    refine_piece = functools.partial(_refined_piece, K, size, options)
     join_pieces = functools.partial(_join_pieces, K)
     try:
         halves, n_pieces = _split.mesh_halves(split, size, refine_piece, join_pieces)
@@ -416,7 +416,7 @@ def _joined(K, split, size, nb: int, timings: dict, debug: bool, dom, options: d
 
 def _join_pieces(K, split, pieces: list) -> tuple[Workspace, dict]:
     """Two pieces ``(workspace, timings)`` of ``split`` joined into one workspace (the split domain's
-    numbering, as :func:`_refined_half` would give for it whole), the sides along the chord flipped to
+    numbering, as :func:`_refined_piece` would give for it whole), the sides along the chord flipped to
     constrained Delaunay. Raises KernelFailure when a chord side is not found once in each piece."""
     halves = [ws for ws, _ in pieces]
     boundary = sum(t["boundary"] for _, t in pieces)
@@ -439,7 +439,7 @@ def _join_pieces(K, split, pieces: list) -> tuple[Workspace, dict]:
     return ws, {"boundary": boundary}
 
 
-def _refined_half(K, size, options: dict, loops) -> tuple[Workspace, dict]:
+def _refined_piece(K, size, options: dict, loops) -> tuple[Workspace, dict]:
     """Steps 1 to 4 on one piece of a split domain (its loops at unit scale): the workspace after
     refinement, renumbered, and the steps' timings."""
     t_start = time.perf_counter()
