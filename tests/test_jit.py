@@ -127,3 +127,35 @@ def test_no_function_without_reference_counting_holds_an_array_made_by_an_alloca
                 if callee in allocating and callee not in scalar_results:
                     offending.append(f"{file}:{name} calls {callee}")
     assert offending == []
+
+
+def test_the_refinement_sweep_asks_for_the_rows_it_will_pop():
+    """``prefetch_row`` puts LLVM's prefetch instruction into a kernel and changes nothing else (every mesh
+    test checks that the meshes stay what they were), or is left out with an LLVM older than the one it
+    was measured with; the refinement sweep calls it."""
+    import llvmlite.binding
+
+    from delvor.kernel import prefetch
+
+    @numba.njit(nogil=True)
+    def gather(P, T, order):
+        s = 0.0
+        for k in range(order.shape[0]):
+            if k + 4 < order.shape[0]:
+                prefetch.prefetch_row(T, order[k + 4])
+                prefetch.prefetch_row(P, T[order[k + 4], 1])
+            s += P[T[order[k], 0], 0]
+        return s
+
+    rng = np.random.default_rng(3)
+    P = rng.random((500, 2))
+    T = rng.integers(0, 500, (800, 6)).astype(np.int32)[:, :3]  # a KLM-like view of (n, 6) rows
+    order = rng.integers(0, 800, 300).astype(np.int32)
+    assert gather(P, T, order) == sum(P[T[k, 0], 0] for k in order)
+    asm = gather.inspect_asm(gather.signatures[0])
+    if llvmlite.binding.llvm_version_info >= (20,):
+        assert prefetch._INTRINSIC == "llvm.prefetch.p0"
+        assert re.search(r"\bprefetcht0\b", asm), "no prefetch instruction"
+    else:
+        assert prefetch._INTRINSIC is None
+    assert "prefetch_row" in refine.refine.py_func.__code__.co_names

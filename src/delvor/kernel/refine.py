@@ -25,6 +25,7 @@ from ._jit import jit
 from .insert import CNT_POINTS, boundary_chain, chain_is_star, fan, remeshing_block
 from .locate import walk
 from .predicates import orient2d
+from .prefetch import prefetch_row
 from .sizing_kernel import target_size
 from .status import (  # noqa: F401 - the refinement statistics' slots (RS array), re-exported
     RS_INSERTED,
@@ -164,6 +165,13 @@ def min_angle_sin2(ax, ay, bx, by, cx, cy):
 
 
 @jit(internal=True)
+def _queued(Q, qs, k):
+    """The element ``k`` pops after the next one in the ring (``k < qs[2]``)."""
+    j = qs[0] + k
+    return Q[j - Q.shape[0] if j >= Q.shape[0] else j]
+
+
+@jit(internal=True)
 def _push(Q, INQ, qs, t):
     if INQ[t] != 0:
         return
@@ -237,6 +245,10 @@ def _segment_distance2(P, a, b, x, y):
     px, py = ax + s * dx - x, ay + s * dy - y
     return px * px + py * py
 
+
+#: pops ahead at which the sweep asks for an element's row (and, half as far, for its corners' coordinates
+#: and its neighbours' rows)
+PREFETCH_AHEAD = 16
 
 # outcomes of one trial (try_node)
 TRY_INSERTED = 0
@@ -352,7 +364,21 @@ def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ
     placement = int(params[6])
     shape_spacing = params[7]
     repair = params[8] != 0.0
+    n_slots = T.shape[0]
     while qs[2] > 0:
+        # the element PREFETCH_AHEAD pops ahead: its KLM row now, its corners' coordinates and its
+        # neighbours' rows half as many pops later (its own row is in the cache by then); hints only,
+        # whatever the element holds by then (kernel.prefetch)
+        if qs[2] > PREFETCH_AHEAD:
+            prefetch_row(T, _queued(Q, qs, PREFETCH_AHEAD))
+        if qs[2] > PREFETCH_AHEAD // 2:
+            u = _queued(Q, qs, PREFETCH_AHEAD // 2)
+            if 0 <= u < n_slots and T[u, 0] >= 0:
+                for i in range(3):
+                    prefetch_row(P, T[u, i])
+                    w = N[u, i]
+                    if w >= 0:
+                        prefetch_row(T, w)
         t = Q[qs[0]]
         # pop
         qs[0] += 1
