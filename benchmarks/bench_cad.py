@@ -7,6 +7,7 @@ CAD system. Each (case, mesher) pair runs in a fresh subprocess that builds (or 
 
 - delvor: the first ``delvor.mesh`` call of the process is reported apart (numba compilation or cache load);
   then ``--repeat`` calls, median wall time, split with ``SurfaceMesh.info["timings"]`` of the median call.
+  The rows ``delvor-threads`` and ``delvor-processes`` pass an executor of one worker per usable CPU.
 - Gmsh: the shape is written to a BREP file with OCP's ``BRepTools`` and read with
   ``gmsh.model.occ.importShapes``; only surfaces whose ``gmsh.model.getType`` is ``"Plane"`` (and their
   curves and points) stay visible and ``Mesh.MeshOnlyVisible = 1`` meshes only those;
@@ -25,6 +26,7 @@ Not part of the test suite. See benchmarks/README.md.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -56,9 +58,15 @@ REPO = HERE.parent
 DEFAULT_STEP = REPO / ".." / "shared" / "cad" / "trimesh_featuretype.step"
 EQUILATERAL = math.sqrt(3) / 4
 
-# delvor variants: the defaults, and a uniform sizing closer to what Gmsh is asked for (no local feature
-# size, no curvature refinement beyond 45 degrees a segment)
-DELVOR = {"delvor": {}, "delvor-uniform": {"feature": 0.0, "curvature": None}}
+# delvor variants: the defaults, a uniform sizing closer to what Gmsh is asked for (no local feature size,
+# no curvature refinement beyond 45 degrees a segment), and the defaults with the faces meshed through an
+# executor of one worker per usable CPU (threads; processes, started once by the first call)
+DELVOR = {
+    "delvor": {},
+    "delvor-uniform": {"feature": 0.0, "curvature": None},
+    "delvor-threads": {"executor": "threads"},
+    "delvor-processes": {"executor": "processes"},
+}
 MESHERS = (*DELVOR, "gmsh")
 
 # the timing keys of delvor.cad.assemble.mesh, in pipeline order ("kernel" is inside "faces")
@@ -146,7 +154,28 @@ def cad_facts(part) -> dict:
 # meshers (inside the worker)
 
 
+def _executor(kind: str | None):
+    """The executor of a ``delvor-threads`` / ``delvor-processes`` row (None for the others): one worker per
+    usable CPU; processes started with ``spawn`` (each imports delvor and loads its kernels at its first
+    task, in the first call)."""
+    if kind is None:
+        return contextlib.nullcontext()
+    import concurrent.futures as cf
+    import multiprocessing
+
+    from delvor.precompile import usable_cpus
+
+    if kind == "threads":
+        return cf.ThreadPoolExecutor(usable_cpus())
+    return cf.ProcessPoolExecutor(usable_cpus(), mp_context=multiprocessing.get_context("spawn"))
+
+
 def run_delvor(part, size, repeat, kw) -> dict:
+    with _executor(kw.get("executor")) as pool:
+        return _run_delvor(part, size, repeat, {**kw, "executor": pool})
+
+
+def _run_delvor(part, size, repeat, kw) -> dict:
     import delvor
 
     t0 = time.perf_counter()
@@ -358,6 +387,10 @@ def _loadavg() -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=3, help="timed calls per mesher and case (median reported)")
+    ap.add_argument("--rounds", type=int, default=1,
+                    help="rounds of workers per case, the meshers taking turns: each reported time is the median "
+                         "of the rounds' medians and each Gmsh ratio the median of the rounds' ratios (a round's "
+                         "workers run within seconds of each other, so a slower spell of the machine is shared)")
     ap.add_argument("--meshers", default=",".join(MESHERS), help=f"comma-separated subset of {','.join(MESHERS)}")
     ap.add_argument("--only", default=None, help="comma-separated case names to run")
     ap.add_argument("--scale", type=float, default=1.0, help="factor applied to every case's size")
@@ -389,19 +422,41 @@ def main(argv=None) -> int:
         fill_numba_cache(args.timeout)  # a first call is then a cache load, not a compilation
     rows = []
     for case in cases:
-        results = {}
+        results: dict = {}
+        samples: dict = {m: [] for m in meshers}  # each round's median time
+        for rnd in range(args.rounds):
+            for m in meshers:
+                if "error" in results.get(m, {}):
+                    continue
+                label = f" (round {rnd + 1} of {args.rounds})" if args.rounds > 1 else ""
+                print(f"{case['name']} / {m}{label} ...", file=sys.stderr, flush=True)
+                opath = str(tmp / f"{case['name']}-{m}")
+                r = run_worker(args, m, case["name"], opath)
+                print(f"  {r.get('error') or fmt(r.get('time'), '.3f') + ' s'}", file=sys.stderr, flush=True)
+                if "error" in r:
+                    results[m] = r
+                    continue
+                samples[m].append(r["time"])
+                if m not in results:  # the mesh, its quality and the time split from the first round
+                    if Path(opath + ".npz").exists():
+                        with np.load(opath + ".npz") as z:
+                            r.update(quality(z["points"], z["triangles"]))
+                    r["area_err"] = (r["area"] - r["cad_area"]) / r["cad_area"]
+                    r["equilateral"] = r["cad_area"] / (EQUILATERAL * r["size"] ** 2)
+                    r["probes"] = []
+                    results[m] = r
+                results[m]["probes"].append(r.get("probe_s"))
+                if Path(opath + ".npz").exists():
+                    os.remove(opath + ".npz")
+        gmsh = samples.get("gmsh", [])
         for m in meshers:
-            print(f"{case['name']} / {m} ...", file=sys.stderr, flush=True)
-            opath = str(tmp / f"{case['name']}-{m}")
-            r = run_worker(args, m, case["name"], opath)
-            if "error" not in r and Path(opath + ".npz").exists():
-                with np.load(opath + ".npz") as z:
-                    r.update(quality(z["points"], z["triangles"]))
-                os.remove(opath + ".npz")
-                r["area_err"] = (r["area"] - r["cad_area"]) / r["cad_area"]
-                r["equilateral"] = r["cad_area"] / (EQUILATERAL * r["size"] ** 2)
-            print(f"  {r.get('error') or fmt(r.get('time'), '.3f') + ' s'}", file=sys.stderr, flush=True)
-            results[m] = r
+            r = results[m]
+            if "error" in r:
+                continue
+            r["time"] = float(np.median(samples[m]))
+            r["probes"] = [x for x in r["probes"] if x is not None]
+            if m != "gmsh" and gmsh and len(gmsh) == len(samples[m]):  # each round's Gmsh time over this one's
+                r["gmsh_ratio"] = float(np.median([g / t for g, t in zip(gmsh, samples[m])]))
         rows.append((case, results))
     shutil.rmtree(tmp, ignore_errors=True)
     args.load = (load_start, _loadavg())
@@ -431,12 +486,19 @@ def report(args, argv, meshers, rows) -> str:
         "when each worker started is in the last column",
         PROBE_NOTE,
         f"- time: one fresh process per mesher and case, the part built (or read) before timing; median of "
-        f"{args.repeat} calls. delvor: wall time of `delvor.mesh(part, size)`, after a first call reported apart "
+        f"{args.repeat} calls"
+        + (f", {args.rounds} rounds with the meshers taking turns (the median of the rounds' medians; Gmsh / this: "
+           "the median of the rounds' ratios; the quality and the time split from the first round)"
+           if args.rounds > 1 else "")
+        + ". delvor: wall time of `delvor.mesh(part, size)`, after a first call reported apart "
         "(loading the kernels from numba's cache, which the driver fills first with "
         "`delvor.precompile.compile_kernels`). Gmsh: `generate(2)` alone, Frontal-Delaunay, one thread, "
         "`Mesh.MeshSizeMin = Max = size`, only the surfaces of type `Plane` visible with `Mesh.MeshOnlyVisible`",
         "- `delvor` uses the defaults (curvature 15°, local feature size, grading 1.25 from short edges); "
-        "`delvor-uniform` passes `feature=0, curvature=None`",
+        "`delvor-uniform` passes `feature=0, curvature=None`; `delvor-threads` and `delvor-processes` are the "
+        "defaults with `executor=` a `ThreadPoolExecutor` / `ProcessPoolExecutor` (spawn) of one worker per "
+        "usable CPU, made before the first call and kept for the timed ones (the processes start in the first "
+        "call)",
         "- gamma = 2 r_in / R (1 for an equilateral triangle), over all triangles of the part; "
         "equilateral estimate: planar CAD area / (sqrt(3)/4 size²); area: mesh area vs the planar faces' CAD area",
         "",
@@ -461,7 +523,6 @@ def report(args, argv, meshers, rows) -> str:
         "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|",
     ]
     for case, results in rows:
-        g = results.get("gmsh", {}).get("time")
         for m in meshers:
             r = results[m]
             load1 = r.get("load_at_start", "").split("/")[0] or "–"
@@ -484,7 +545,7 @@ def report(args, argv, meshers, rows) -> str:
                 if r["skipped"] and len(r["skipped"]) != r["n_faces"] - len(planar):
                     notes.append(f"{len(r['skipped'])} skipped")
             t = r["time"]
-            ratio = fmt(None if g is None or m == "gmsh" else g / t, ".2f")
+            ratio = fmt(r.get("gmsh_ratio"), ".2f")
             out.append(
                 f"| {case['name']} | {m} | {1e3 * t:.0f} | {fmt(r.get('first_s'), '.2f')} | {r['n_tri']:,} | "
                 f"{1e6 * t / max(r['n_tri'], 1):.1f} | {ratio} | {r['gamma_mean']:.4f} | {r['gamma_p05']:.4f} | "
@@ -513,10 +574,15 @@ def report(args, argv, meshers, rows) -> str:
                 continue
             s = split_of(r)
             ft = r["first_timings"]
+            if DELVOR[m].get("executor"):  # the face calls overlap: their sum is not a part of the wall time
+                kernel = face_glue = first_kernel = share = "–"
+            else:
+                kernel, face_glue, first_kernel = _ms(s["kernel"]), _ms(s["face_glue"]), _ms(ft["kernel"])
+                share = f"{100 * s['glue'] / s['wall']:.0f} %"
             out.append(
                 f"| {case['name']} | {m} | {_ms(s['wall'])} | {_ms(s['topology'])} | {_ms(s['edges'])} | "
-                f"{_ms(s['edge_sizing'])} | {_ms(s['faces'])} | {_ms(s['kernel'])} | {_ms(s['face_glue'])} | "
-                f"{_ms(s['assembly'])} | {_ms(ft['faces'])} / {_ms(ft['kernel'])} | {100 * s['glue'] / s['wall']:.0f} % |"
+                f"{_ms(s['edge_sizing'])} | {_ms(s['faces'])} | {kernel} | {face_glue} | "
+                f"{_ms(s['assembly'])} | {_ms(ft['faces'])} / {first_kernel} | {share} |"
             )
     out.append("")
     return "\n".join(out)

@@ -210,9 +210,10 @@ def _native_output():
 @contextlib.contextmanager
 def _face_executor(jobs: int):
     """None for one job (the faces are meshed one after the other), else a pool of ``jobs`` threads (0: one
-    per usable CPU). The compiled kernels release the GIL, so threads mesh faces side by side without the
-    start-up of worker processes, which import delvor and load its kernels first (about 2 s here, longer
-    than meshing a whole part of 280k triangles takes)."""
+    per usable CPU). Threads start at once, where worker processes import delvor and load its kernels
+    first (about 2 s here, longer than meshing a whole part of 280k triangles takes); the compiled kernels
+    release the GIL, so large faces are meshed side by side, but the Python between a small face's kernel
+    calls holds it (see the ``executor`` option of :func:`delvor.mesh`)."""
     from .precompile import usable_cpus
 
     n = usable_cpus() if jobs == 0 else jobs
@@ -579,7 +580,8 @@ def _parser() -> argparse.ArgumentParser:
         type=_jobs,
         default=1,
         metavar="N",
-        help="mesh the faces in N threads (default 1; 0: one per CPU); the mesh is the same",
+        help="mesh the faces in N threads (default 1; 0: one per CPU; little gain on many small faces); the mesh "
+        "is the same",
     )
     m.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
     m.set_defaults(func=_cmd_mesh)

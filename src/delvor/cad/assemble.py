@@ -265,11 +265,20 @@ def mesh(
         than that (``2 A / (sqrt(3) h^2)`` summed over the faces), :class:`delvor.TooManyPoints` is raised
         before any edge is sampled.
     executor : concurrent.futures.Executor, optional
-        Mesh the faces in parallel: a ``ThreadPoolExecutor`` (the kernels release the GIL; no worker
-        start-up), a ``ProcessPoolExecutor``, ``dask.distributed.Client.get_executor()``, ... The edges
-        are sampled once here; each face goes out as plain arrays (never an OCP shape) and the result is
-        the serial one, bit for bit. A face's error comes back as the same
-        :class:`delvor.MeshError` subclass, naming the face. None (default): one face after the other.
+        Mesh the faces in parallel: a ``ThreadPoolExecutor`` (no worker start-up), a
+        ``ProcessPoolExecutor``, ``dask.distributed.Client.get_executor()``, ... The edges are sampled once
+        here; each face goes out as plain arrays (never an OCP shape) and the result is the serial one, bit
+        for bit. A face's error comes back as the same :class:`delvor.MeshError` subclass, naming the face.
+        None (default): one face after the other. The kernels release the GIL, but a face is some thirty
+        kernel calls with Python between them, each taking the GIL back: on parts of many small faces
+        neither threads nor processes gain much (on two cores, the ``delvor-threads`` and
+        ``delvor-processes`` rows of ``benchmarks/bench_cad.py``: 0.7 to 1.07 and 0.8 to 1.24 times the
+        serial speed on three parts of 49 to 115 faces of a few hundred triangles), larger faces more
+        (threads 1.56 times on a 94-face block at 3,600 triangles a face, ``--scale 0.3333``). For the same
+        reason meshing beside a thread that runs Python all the time is slow: each kernel call waits for
+        the GIL when it returns (``benchmarks/bench_gil.py``: the router spindle mount in 0.24 to 0.33 s
+        alone, 11.7 to 13.0 s beside a thread counting in a loop, 0.68 to 0.95 s after
+        ``sys.setswitchinterval(0.0001)``).
     progress : callable, optional
         ``progress(done, total)``, called in the calling thread with ``total`` the number of planar faces:
         once before the first face is meshed, then as faces finish (or are skipped as degenerate).
