@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 import pickle
 
@@ -148,3 +149,83 @@ def test_a_face_whose_boundary_sizes_are_within_one_grading_step_gets_its_size_t
         edges = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
         length = np.linalg.norm(out["points"][edges[:, 0]] - out["points"][edges[:, 1]], axis=1)
         assert 0.8 < np.median(length) < 1.1
+
+
+def _feature_oracle(p, nrm, off, edge, verts, close, reach):
+    """:func:`delvor.cad._sizing.feature_distances` in numpy, every pair of points at once."""
+    m = len(off) - 1
+    owner = np.repeat(np.arange(m), np.diff(off))
+    shared = ((verts[:, None, :, None] >= 0) & (verts[:, None, :, None] == verts[None, :, None, :])).any(axis=(2, 3))
+    looks = close & (edge[:, None] != edge[None, :]) & ~shared
+    np.fill_diagonal(looks, False)
+    dx = p[None, :, 0] - p[:, None, 0]  # [a, b]: from a to b
+    dy = p[None, :, 1] - p[:, None, 1]
+    dist = np.hypot(dx, dy)
+    ok = looks[owner[:, None], owner[None, :]]
+    ok &= dx * nrm[:, None, 0] + dy * nrm[:, None, 1] >= 0.5 * dist
+    ok &= -dx * nrm[None, :, 0] + -dy * nrm[None, :, 1] >= 0.0
+    ok &= dist < reach
+    return np.where(ok, dist, np.inf).min(axis=1)
+
+
+def _ring_and_holes(rng, n_holes, n_outer):
+    """Polylines of a disc's rim (four quarter arcs, outward normals turned in) and small circular holes
+    near it, sampled as the feature pass samples edges: ``p``, ``nrm``, ``off``, ``edge``, ``verts``."""
+    pts, nrms, off, edge, verts = [], [], [0], [], []
+    t = np.linspace(0.0, 2.0 * np.pi, 4 * n_outer + 1)
+    for q in range(4):
+        s = t[q * n_outer : (q + 1) * n_outer + 1]
+        pts.append(np.c_[10 * np.cos(s), 10 * np.sin(s)])
+        nrms.append(-np.c_[np.cos(s), np.sin(s)])
+        verts.append((q, (q + 1) % 4))
+    for k in range(n_holes):
+        ang = 2 * np.pi * k / n_holes + rng.uniform(0, 0.1)
+        c = (10 - rng.uniform(1.2, 2.5)) * np.array([np.cos(ang), np.sin(ang)])
+        r = rng.uniform(0.4, 1.0)
+        s = np.linspace(0.0, 2.0 * np.pi, int(rng.integers(20, 60)))
+        pts.append(c + r * np.c_[np.cos(s), np.sin(s)])
+        nrms.append(np.c_[np.cos(s), np.sin(s)])  # the face is outside the hole
+        verts.append((4 + k, 4 + k))
+    for q in pts:
+        off.append(off[-1] + len(q))
+    edge = np.arange(len(pts), dtype=np.int64)
+    return (np.concatenate(pts), np.concatenate(nrms), np.array(off, dtype=np.int64), edge,
+            np.array(verts, dtype=np.int64))
+
+
+@functools.cache
+def _feature_searches():
+    """The two searches of :func:`delvor.cad._sizing.feature_distances`, callable from Python (compiled once)."""
+    from delvor.kernel._jit import python_callable
+
+    return python_callable(_sizing._feature_distances_pairs), python_callable(_sizing._feature_distances_cells)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_feature_distances_by_cells_are_those_of_every_pair(seed):
+    """A rim around holes: every hole's box is inside the rim's, so the pairs to compare hold far more point
+    pairs than there are points and the points are sorted into cells of side ``reach``; the distances are
+    those of the search over every pair, to the bit, and of a plain oracle (only those below ``reach``)."""
+    pairs_search, cells_search = _feature_searches()
+    rng = np.random.default_rng(seed)
+    p, nrm, off, edge, verts = _ring_and_holes(rng, n_holes=8, n_outer=400)
+    m = len(off) - 1
+    close = np.ones((m, m), dtype=np.bool_)
+    for reach in (0.9, 2.0, 3.5):
+        pairs = sum(
+            (off[i + 1] - off[i]) * (off[j + 1] - off[j]) for i in range(m) for j in range(m) if i != j
+        )
+        assert pairs > _sizing._GRID_PAIRS_PER_POINT * len(p)  # the cells are used
+        got = np.full(len(p), np.inf)
+        _sizing.feature_distances(p, nrm, off, edge, verts, close, reach, got)
+        ref = np.full(len(p), np.inf)
+        pairs_search(p, nrm, off, edge, verts, close, reach, ref)
+        assert np.array_equal(got, ref)
+        oracle = _feature_oracle(p, nrm, off, edge, verts, close, reach)  # numpy's hypot: the last bit apart
+        assert np.array_equal(np.isfinite(got), np.isfinite(oracle))
+        assert np.allclose(got[np.isfinite(got)], oracle[np.isfinite(oracle)], rtol=1e-15, atol=0.0)
+        assert np.isfinite(got).sum() > 50 and (got[np.isfinite(got)] < reach).all()
+        # a point's own rim and the quarter arcs sharing its vertices never count
+        cells = np.full(len(p), np.inf)
+        cells_search(p, nrm, off, edge, verts, close, reach, cells)
+        assert np.array_equal(cells, got)

@@ -87,41 +87,134 @@ def boundary_normals(p, off, flip, nrm):
             nrm[i, 1] = ny / r
 
 
-@jit
-def feature_distances(p, nrm, off, edge, verts, close, best):
+#: above this many point pairs per point, :func:`feature_distances` sorts the points into cells first
+_GRID_PAIRS_PER_POINT = 256
+
+
+@jit(inline="always")
+def _compared(i, j, close, edge, verts):
+    """Whether polyline ``j`` is looked at from polyline ``i``: another one, close, of another edge, with
+    no vertex in common."""
+    if j == i or not close[i, j] or edge[j] == edge[i]:
+        return False
+    for x in range(2):
+        for y in range(2):
+            if verts[i, x] >= 0 and verts[i, x] == verts[j, y]:
+                return False
+    return True
+
+
+@jit(inline="always")
+def _nearer(p, nrm, a, b, d_best):
+    """``|b - a|`` if ``b`` is nearer than ``d_best``, within 60 degrees of ``a``'s inward normal and ``a``
+    on ``b``'s inner side; else ``d_best``."""
+    dx = p[b, 0] - p[a, 0]
+    dy = p[b, 1] - p[a, 1]
+    dist = math.hypot(dx, dy)
+    if (
+        dist < d_best
+        and dx * nrm[a, 0] + dy * nrm[a, 1] >= 0.5 * dist
+        and -dx * nrm[b, 0] + -dy * nrm[b, 1] >= 0.0
+    ):
+        return dist
+    return d_best
+
+
+@jit(allocates=True)
+def feature_distances(p, nrm, off, edge, verts, close, reach, best):
     """Local feature size of one face: for each boundary point ``a`` (of polyline ``i``), the distance to
     the nearest point ``b`` of another polyline ``j`` with ``close[i, j]``, of another edge sharing no
     vertex with it, such that ``b`` lies within 60 degrees of ``a``'s inward normal (``d . n_a >= |d| / 2``)
-    and ``a`` lies on ``b``'s inner side (``-d . n_b >= 0``); ``best`` (pre-set to ``inf``) is lowered."""
+    and ``a`` lies on ``b``'s inner side (``-d . n_b >= 0``); ``best`` (pre-set to ``inf``) is lowered.
+    Only distances below ``reach`` count (larger ones never limit a size, which is at most ``reach``).
+
+    When the pairs of polylines to compare hold many more point pairs than there are points (long edges
+    whose boxes overlap, as a large circle's does every hole inside it), the points are sorted into square
+    cells of side ``reach`` and each point looks at the points of the 3 x 3 cells around its own only
+    (:func:`_feature_distances_cells`); otherwise every pair is compared (:func:`_feature_distances_pairs`).
+    Both give the same distances."""
+    m = off.shape[0] - 1
+    n = off[m] - off[0]
+    pairs = 0
+    for i in range(m):
+        for j in range(m):
+            if _compared(i, j, close, edge, verts):
+                pairs += (off[i + 1] - off[i]) * (off[j + 1] - off[j])
+    if pairs <= _GRID_PAIRS_PER_POINT * n or not (reach > 0.0 and math.isfinite(reach)):
+        _feature_distances_pairs(p, nrm, off, edge, verts, close, reach, best)
+    else:
+        _feature_distances_cells(p, nrm, off, edge, verts, close, reach, best)
+
+
+@jit(internal=True)
+def _feature_distances_pairs(p, nrm, off, edge, verts, close, reach, best):
+    """:func:`feature_distances`, every point against every point of the polylines it looks at."""
     m = off.shape[0] - 1
     for i in range(m):
         for j in range(m):
-            if j == i or not close[i, j] or edge[j] == edge[i]:
-                continue
-            shared = False
-            for x in range(2):
-                for y in range(2):
-                    if verts[i, x] >= 0 and verts[i, x] == verts[j, y]:
-                        shared = True
-            if shared:
+            if not _compared(i, j, close, edge, verts):
                 continue
             for a in range(off[i], off[i + 1]):
-                px = p[a, 0]
-                py = p[a, 1]
-                nx = nrm[a, 0]
-                ny = nrm[a, 1]
-                d_best = best[a]
+                d_best = min(best[a], reach)
                 for b in range(off[j], off[j + 1]):
-                    dx = p[b, 0] - px
-                    dy = p[b, 1] - py
-                    dist = math.hypot(dx, dy)
-                    if (
-                        dist < d_best
-                        and dx * nx + dy * ny >= 0.5 * dist
-                        and -dx * nrm[b, 0] + -dy * nrm[b, 1] >= 0.0
-                    ):
-                        d_best = dist
-                best[a] = d_best
+                    d_best = _nearer(p, nrm, a, b, d_best)
+                if d_best < best[a] and d_best < reach:
+                    best[a] = d_best
+
+
+@jit(allocates=True, internal=True)
+def _feature_distances_cells(p, nrm, off, edge, verts, close, reach, best):
+    """:func:`feature_distances`, the points sorted into square cells of side ``reach`` (keyed by column,
+    then row; larger cells when the box would need keys beyond int64, a point then still finding every
+    other within reach in its 3 x 3 cells), each point against the points of the cells around its own."""
+    m = off.shape[0] - 1
+    a0 = off[0]
+    n = off[m] - a0
+    if n == 0:
+        return
+    allowed = np.zeros((m, m), dtype=np.bool_)
+    owner = np.empty(n, dtype=np.int64)
+    for i in range(m):
+        for k in range(off[i], off[i + 1]):
+            owner[k - a0] = i
+        for j in range(m):
+            allowed[i, j] = _compared(i, j, close, edge, verts)
+    xmin = np.inf
+    ymin = np.inf
+    xmax = -np.inf
+    ymax = -np.inf
+    for k in range(a0, a0 + n):
+        xmin = min(xmin, p[k, 0])
+        ymin = min(ymin, p[k, 1])
+        xmax = max(xmax, p[k, 0])
+        ymax = max(ymax, p[k, 1])
+    if not (math.isfinite(xmax - xmin) and math.isfinite(ymax - ymin)):
+        _feature_distances_pairs(p, nrm, off, edge, verts, close, reach, best)
+        return
+    cell = max(reach, (xmax - xmin) / 1e9, (ymax - ymin) / 1e9)
+    rows = int((ymax - ymin) / cell) + 3  # a column's keys leave a free row on each side
+    keys = np.empty(n, dtype=np.int64)
+    col = np.empty(n, dtype=np.int64)
+    row = np.empty(n, dtype=np.int64)
+    for k in range(n):
+        col[k] = int((p[a0 + k, 0] - xmin) / cell)
+        row[k] = int((p[a0 + k, 1] - ymin) / cell) + 1
+        keys[k] = col[k] * rows + row[k]
+    order = np.argsort(keys, kind="mergesort")
+    sk = keys[order]
+    for k in range(n):
+        a = a0 + k
+        i = owner[k]
+        d_best = min(best[a], reach)
+        for c in range(col[k] - 1, col[k] + 2):
+            lo = np.searchsorted(sk, c * rows + row[k] - 1, side="left")
+            hi = np.searchsorted(sk, c * rows + row[k] + 1, side="right")
+            for q in range(lo, hi):
+                kb = order[q]
+                if allowed[i, owner[kb]]:
+                    d_best = _nearer(p, nrm, a, a0 + kb, d_best)
+        if d_best < best[a] and d_best < reach:
+            best[a] = d_best
 
 
 @jit(allocates=True)
@@ -511,7 +604,7 @@ def feature_apply(p, s, off, face_off, rev, loop, edge, verts, slot, reach, feat
                 gx = max(0.0, max(lo[i, 0] - hi[j, 0], lo[j, 0] - hi[i, 0]))
                 gy = max(0.0, max(lo[i, 1] - hi[j, 1], lo[j, 1] - hi[i, 1]))
                 close[i, j] = math.hypot(gx, gy) < reach[f]
-        feature_distances(p, nrm, loff, edge[r0:r1], verts[r0:r1], close, best)
+        feature_distances(p, nrm, loff, edge[r0:r1], verts[r0:r1], close, reach[f], best)
         for k in range(nr):
             r = r0 + k
             a = off[r]

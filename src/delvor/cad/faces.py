@@ -214,7 +214,7 @@ def feature_limits(
     close = np.hypot(gap[..., 0], gap[..., 1]) < reach
     edge = np.array([r[0] for r in recs], dtype=np.int64)
     best = np.full(len(p), np.inf)
-    _sizing.feature_distances(p, nrm, off, edge, verts, close, best)
+    _sizing.feature_distances(p, nrm, off, edge, verts, close, float(reach), best)
     out: dict[int, np.ndarray] = {}
     lim = opts.feature * best
     finite = np.isfinite(lim)
