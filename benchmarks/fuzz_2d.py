@@ -9,14 +9,15 @@ run). Run it by hand from the repository root::
     python benchmarks/fuzz_2d.py --catalogue-only
     python benchmarks/fuzz_2d.py --save tests/fixtures # failing inputs as robust_2d_fuzz_*.json
 
-A case is a *failure* when triangulate raises on it (every generated domain is valid), crashes or hangs
-the worker, or returns a mesh that fails the checks of ``tests/test_robustness.py:mesh_problem``
-(check_mesh with the input segments and hole count; the domain's exact area; input nodes first and
-unmoved) or differs on a second run. Modes: ``random`` (star-shaped domains with holes at any scale and
-position), ``lattice`` (orthogonal polygons on an integer lattice), ``holes`` (20 to 300 small holes),
+A case is a *failure* when triangulate raises on it (every generated domain is valid), crashes or hangs the
+worker, or returns a mesh that fails the checks of ``tests/test_robustness.py:mesh_problem`` (check_mesh
+with the input segments and hole count; the domain's exact area; input nodes first and unmoved) or differs
+on a second run; ``TooManyPoints`` for an implicit size (``None``) whose spacing asks for more than
+``max_points`` nodes before refinement starts is counted as *refused* (the right answer: holes 1e-12 apart
+imply a spacing of 1e-12), not as a failure. Modes: ``random`` (star-shaped domains with holes at any scale
+and position), ``lattice`` (orthogonal polygons on an integer lattice), ``holes`` (20 to 300 small holes),
 ``gaps`` (square holes 1e-12 to 1e-4 apart), ``graded`` (sizes varying 1:90), ``options`` (extreme options),
-``mixed`` (all in turn). The summary also counts meshes with an interior node within 1e-9 of a boundary
-segment.
+``mixed`` (all in turn). The summary also counts meshes with an interior node within 1e-9 of a boundary segment.
 """
 
 from __future__ import annotations
@@ -198,6 +199,18 @@ def catalogue_cases() -> list[tuple[str, dict]]:
     return out
 
 
+def refused(case: dict, reply: dict) -> bool:
+    """A domain whose implicit spacing (size None, eq. 5) asks for more nodes than ``max_points`` allows:
+    ``TooManyPoints`` before refinement is the answer, not a failure (holes 1e-12 apart make boundary
+    triangulation sides 1e-12 long, and the spacing that follows from them needs billions of nodes)."""
+    return (
+        case.get("size") is None
+        and reply.get("status") == "error"
+        and reply.get("error") == "TooManyPoints"
+        and "the spacing implied by the boundary" in reply.get("message", "")
+    )
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--cases", type=int, default=500, help="random cases (default 500)")
@@ -230,6 +243,8 @@ def main(argv=None) -> int:
     with R.Worker(memory_bytes=int(args.memory * 2**30)) as w:
         for i, (label, case) in enumerate(cases):
             reply = w.run(case, args.timeout)
+            if refused(case, reply):
+                reply = dict(reply, status="refused")
             statuses[reply["status"]] += 1
             if reply["status"] == "ok":
                 times.append((reply["time"], label))
@@ -240,7 +255,7 @@ def main(argv=None) -> int:
                     not_delaunay.append(label)
                 if reply.get("on_segment"):
                     on_segment.append((label, reply["on_segment"], reply["on_segment_example"]))
-            else:
+            elif reply["status"] != "refused":
                 failures.append((label, case, reply))
                 if not args.quiet:
                     print(f"FAIL {label}: {reply['status']} {reply.get('error', '')} {reply.get('message', '')[:300]}",
