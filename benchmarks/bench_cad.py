@@ -2,8 +2,8 @@
 """Benchmark of ``delvor.mesh`` on CAD parts against Gmsh meshing the same planar faces at the same size.
 
 Cases: bd_warehouse's OpenBuilds router spindle mount (115 planar faces of 167), a polyhedral block made in
-build123d (chamfered corners, pockets and through slots, every face planar) and a STEP file made by another
-CAD system. Each (case, mesher) pair runs in a fresh subprocess that builds (or reads) the part first, untimed.
+build123d (chamfered corners, pockets and through slots, every face planar), a STEP file made by another
+CAD system and bd_warehouse's blind flange (4 planar faces of 16, a rim around eight bolt holes). Each (case, mesher) pair runs in a fresh subprocess that builds (or reads) the part first, untimed.
 
 - delvor: the first ``delvor.mesh`` call of the process is reported apart (numba compilation or cache load);
   then ``--repeat`` calls, median wall time, split with ``SurfaceMesh.info["timings"]`` of the median call.
@@ -112,6 +112,12 @@ def _pocketed_block():
     return bp.part
 
 
+def _blind_flange():
+    from bd_warehouse.flange import BlindFlange
+
+    return BlindFlange(nps="3", flange_class=300)
+
+
 def _step(path):
     def build():
         from build123d import import_step
@@ -129,6 +135,8 @@ def case_list(step_path: Path) -> list[dict]:
              build=_pocketed_block),
         dict(name="trimesh_featuretype", size=2.0, source=f"STEP `{step_path.name}` (build123d import_step)",
              build=_step(step_path)),
+        dict(name="blind_flange", size=1.0, source='bd_warehouse.flange.BlindFlange(nps="3", flange_class=300)',
+             build=_blind_flange),
     ]
 
 
