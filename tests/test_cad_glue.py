@@ -155,7 +155,8 @@ def _feature_oracle(p, nrm, off, edge, verts, close, reach):
     """:func:`delvor.cad._sizing.feature_distances` in numpy, every pair of points at once."""
     m = len(off) - 1
     owner = np.repeat(np.arange(m), np.diff(off))
-    shared = ((verts[:, None, :, None] >= 0) & (verts[:, None, :, None] == verts[None, :, None, :])).any(axis=(2, 3))
+    ends = verts[:, None, :, None]
+    shared = ((ends >= 0) & (ends == verts[None, :, None, :])).any(axis=(2, 3))
     looks = close & (edge[:, None] != edge[None, :]) & ~shared
     np.fill_diagonal(looks, False)
     dx = p[None, :, 0] - p[:, None, 0]  # [a, b]: from a to b
@@ -195,10 +196,12 @@ def _ring_and_holes(rng, n_holes, n_outer):
 
 @functools.cache
 def _feature_searches():
-    """The two searches of :func:`delvor.cad._sizing.feature_distances`, callable from Python (compiled once)."""
+    """The two searches of :func:`delvor.cad._sizing.feature_distances`, callable from Python (compiled
+    once)."""
     from delvor.kernel._jit import python_callable
 
-    return python_callable(_sizing._feature_distances_pairs), python_callable(_sizing._feature_distances_cells)
+    pairs = python_callable(_sizing._feature_distances_pairs)
+    return pairs, python_callable(_sizing._feature_distances_cells)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

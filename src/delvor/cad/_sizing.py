@@ -121,16 +121,17 @@ def _nearer(p, nrm, a, b, d_best):
 
 
 @jit(allocates=True)
-def feature_distances(p, nrm, off, edge, verts, close, reach, best):
+def feature_distances(p, nrm, off, edge, verts, close, radius, best):
     """Local feature size of one face: for each boundary point ``a`` (of polyline ``i``), the distance to
     the nearest point ``b`` of another polyline ``j`` with ``close[i, j]``, of another edge sharing no
     vertex with it, such that ``b`` lies within 60 degrees of ``a``'s inward normal (``d . n_a >= |d| / 2``)
     and ``a`` lies on ``b``'s inner side (``-d . n_b >= 0``); ``best`` (pre-set to ``inf``) is lowered.
-    Only distances below ``reach`` count (larger ones never limit a size, which is at most ``reach``).
+    Only distances below ``radius`` count (:func:`feature_apply` passes the largest size in play divided
+    by the feature factor when that is below 1: a larger distance never limits a size).
 
     When the pairs of polylines to compare hold many more point pairs than there are points (long edges
     whose boxes overlap, as a large circle's does every hole inside it), the points are sorted into square
-    cells of side ``reach`` and each point looks at the points of the 3 x 3 cells around its own only
+    cells of side ``radius`` and each point looks at the points of the 3 x 3 cells around its own only
     (:func:`_feature_distances_cells`); otherwise every pair is compared (:func:`_feature_distances_pairs`).
     Both give the same distances."""
     m = off.shape[0] - 1
@@ -140,14 +141,14 @@ def feature_distances(p, nrm, off, edge, verts, close, reach, best):
         for j in range(m):
             if _compared(i, j, close, edge, verts):
                 pairs += (off[i + 1] - off[i]) * (off[j + 1] - off[j])
-    if pairs <= _GRID_PAIRS_PER_POINT * n or not (reach > 0.0 and math.isfinite(reach)):
-        _feature_distances_pairs(p, nrm, off, edge, verts, close, reach, best)
+    if pairs <= _GRID_PAIRS_PER_POINT * n or not (radius > 0.0 and math.isfinite(radius)):
+        _feature_distances_pairs(p, nrm, off, edge, verts, close, radius, best)
     else:
-        _feature_distances_cells(p, nrm, off, edge, verts, close, reach, best)
+        _feature_distances_cells(p, nrm, off, edge, verts, close, radius, best)
 
 
 @jit(internal=True)
-def _feature_distances_pairs(p, nrm, off, edge, verts, close, reach, best):
+def _feature_distances_pairs(p, nrm, off, edge, verts, close, radius, best):
     """:func:`feature_distances`, every point against every point of the polylines it looks at."""
     m = off.shape[0] - 1
     for i in range(m):
@@ -155,18 +156,18 @@ def _feature_distances_pairs(p, nrm, off, edge, verts, close, reach, best):
             if not _compared(i, j, close, edge, verts):
                 continue
             for a in range(off[i], off[i + 1]):
-                d_best = min(best[a], reach)
+                d_best = min(best[a], radius)
                 for b in range(off[j], off[j + 1]):
                     d_best = _nearer(p, nrm, a, b, d_best)
-                if d_best < best[a] and d_best < reach:
+                if d_best < best[a] and d_best < radius:
                     best[a] = d_best
 
 
 @jit(allocates=True, internal=True)
-def _feature_distances_cells(p, nrm, off, edge, verts, close, reach, best):
-    """:func:`feature_distances`, the points sorted into square cells of side ``reach`` (keyed by column,
+def _feature_distances_cells(p, nrm, off, edge, verts, close, radius, best):
+    """:func:`feature_distances`, the points sorted into square cells of side ``radius`` (keyed by column,
     then row; larger cells when the box would need keys beyond int64, a point then still finding every
-    other within reach in its 3 x 3 cells), each point against the points of the cells around its own."""
+    other within the radius in its 3 x 3 cells), each point against the points of the cells around its own."""
     m = off.shape[0] - 1
     a0 = off[0]
     n = off[m] - a0
@@ -189,9 +190,9 @@ def _feature_distances_cells(p, nrm, off, edge, verts, close, reach, best):
         xmax = max(xmax, p[k, 0])
         ymax = max(ymax, p[k, 1])
     if not (math.isfinite(xmax - xmin) and math.isfinite(ymax - ymin)):
-        _feature_distances_pairs(p, nrm, off, edge, verts, close, reach, best)
+        _feature_distances_pairs(p, nrm, off, edge, verts, close, radius, best)
         return
-    cell = max(reach, (xmax - xmin) / 1e9, (ymax - ymin) / 1e9)
+    cell = max(radius, (xmax - xmin) / 1e9, (ymax - ymin) / 1e9)
     rows = int((ymax - ymin) / cell) + 3  # a column's keys leave a free row on each side
     keys = np.empty(n, dtype=np.int64)
     col = np.empty(n, dtype=np.int64)
@@ -205,7 +206,7 @@ def _feature_distances_cells(p, nrm, off, edge, verts, close, reach, best):
     for k in range(n):
         a = a0 + k
         i = owner[k]
-        d_best = min(best[a], reach)
+        d_best = min(best[a], radius)
         for c in range(col[k] - 1, col[k] + 2):
             lo = np.searchsorted(sk, c * rows + row[k] - 1, side="left")
             hi = np.searchsorted(sk, c * rows + row[k] + 1, side="right")
@@ -213,7 +214,7 @@ def _feature_distances_cells(p, nrm, off, edge, verts, close, reach, best):
                 kb = order[q]
                 if allowed[i, owner[kb]]:
                     d_best = _nearer(p, nrm, a, a0 + kb, d_best)
-        if d_best < best[a] and d_best < reach:
+        if d_best < best[a] and d_best < radius:
             best[a] = d_best
 
 
@@ -604,7 +605,9 @@ def feature_apply(p, s, off, face_off, rev, loop, edge, verts, slot, reach, feat
                 gx = max(0.0, max(lo[i, 0] - hi[j, 0], lo[j, 0] - hi[i, 0]))
                 gy = max(0.0, max(lo[i, 1] - hi[j, 1], lo[j, 1] - hi[i, 1]))
                 close[i, j] = math.hypot(gx, gy) < reach[f]
-        feature_distances(p, nrm, loff, edge[r0:r1], verts[r0:r1], close, reach[f], best)
+        # the distances that can limit a size: below reach / feature (reach is the largest size in play)
+        radius = reach[f] / min(feature, 1.0) if feature > 0.0 else reach[f]
+        feature_distances(p, nrm, loff, edge[r0:r1], verts[r0:r1], close, radius, best)
         for k in range(nr):
             r = r0 + k
             a = off[r]

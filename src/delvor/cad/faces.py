@@ -164,7 +164,8 @@ def feature_limits(
     """Size limits on the edges of one face from narrow parts of the face (slots, thin strips, holes close
     to the boundary): ``h <= feature * d``, where ``d`` is the distance from a boundary point, into the face
     (within 60 degrees of the inward normal), to a boundary point of an edge that shares no vertex with it,
-    which itself faces back. Only distances below ``reach`` (the largest size in play) are looked at.
+    which itself faces back. Only distances below ``reach`` (the largest size in play) divided by the
+    feature factor, when that is below 1, are looked at (a larger one never limits a size).
     ``sampling`` is the :class:`delvor.cad.edges.EdgeSampling` of the edges (their grids). Returns
     ``{edge id: limit on the edge's grid}`` for the edges that got one.
     """
@@ -214,7 +215,9 @@ def feature_limits(
     close = np.hypot(gap[..., 0], gap[..., 1]) < reach
     edge = np.array([r[0] for r in recs], dtype=np.int64)
     best = np.full(len(p), np.inf)
-    _sizing.feature_distances(p, nrm, off, edge, verts, close, float(reach), best)
+    # the distances that can limit a size: below reach / feature
+    radius = float(reach) / min(opts.feature, 1.0) if opts.feature > 0 else float(reach)
+    _sizing.feature_distances(p, nrm, off, edge, verts, close, radius, best)
     out: dict[int, np.ndarray] = {}
     lim = opts.feature * best
     finite = np.isfinite(lim)
