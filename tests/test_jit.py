@@ -159,3 +159,71 @@ def test_the_refinement_sweep_asks_for_the_rows_it_will_pop():
     else:
         assert prefetch._INTRINSIC is None
     assert "prefetch_row" in refine.refine.py_func.__code__.co_names
+
+
+def test_no_compiled_callee_is_given_an_integer_constant_and_something_else_at_one_argument():
+    """numba types an integer constant passed from compiled code as a literal (``Literal[int](16)``), so a
+    callee called with ``16`` at one place and ``8`` (or a variable) at another is compiled twice, and both
+    copies are linked into the caller (``delvor.kernel._jit``: such values go as ``np.int64(...)``). Checked
+    on the sources: for every compiled function that is not inlined, the arguments at each position over
+    all its call sites from compiled code are either one and the same constant or no constant at all."""
+    import ast
+    import operator
+    from pathlib import Path
+
+    import delvor
+
+    root = Path(delvor.__file__).parent
+    sources = [*sorted((root / "kernel").glob("*.py")), *sorted((root / "cad").glob("_*.py"))]
+    functions, constants = {}, {}
+    trees = []
+    for path in sources:
+        tree = ast.parse(path.read_text())
+        trees.append((path.name, tree))
+        for node in tree.body:
+            if isinstance(node, ast.FunctionDef):
+                decorators = [ast.unparse(d) for d in node.decorator_list]
+                if any(d.startswith("jit") for d in decorators):
+                    functions[node.name] = not any("inline=" in d and "always" in d for d in decorators)
+            elif isinstance(node, ast.Assign) and type(getattr(node.value, "value", None)) is int:
+                for t in node.targets:
+                    if isinstance(t, ast.Name):
+                        constants[t.id] = node.value.value
+
+    def constant(expr):
+        """The integer an argument expression always has (a literal, a module constant, arithmetic of
+        them), or None."""
+        if isinstance(expr, ast.Constant) and type(expr.value) is int:
+            return expr.value
+        if isinstance(expr, ast.Name) and expr.id in constants:
+            return constants[expr.id]
+        if isinstance(expr, ast.BinOp):
+            a, b = constant(expr.left), constant(expr.right)
+            ops = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul}
+            ops[ast.FloorDiv] = operator.floordiv
+            if a is not None and b is not None and type(expr.op) in ops:
+                return ops[type(expr.op)](a, b)
+        return None
+
+    seen: dict[tuple[str, int], set] = {}
+    where: dict[tuple[str, int], list] = {}
+    for file, tree in trees:
+        for node in tree.body:
+            if not (isinstance(node, ast.FunctionDef) and node.name in functions):
+                continue
+            for sub in ast.walk(node):
+                if not isinstance(sub, ast.Call):
+                    continue
+                func = sub.func
+                callee = func.attr if isinstance(func, ast.Attribute) else getattr(func, "id", None)
+                if not functions.get(callee):
+                    continue
+                for k, arg in enumerate(sub.args):
+                    value = constant(arg)
+                    kind = ("constant", value) if value is not None else "variable"
+                    seen.setdefault((callee, k), set()).add(kind)
+                    where.setdefault((callee, k), []).append(f"{file}:{node.name}")
+    twice = {key: sorted(map(str, kinds)) for key, kinds in seen.items()
+             if len(kinds) > 1 and any(kind != "variable" for kind in kinds)}
+    assert twice == {}, {key: (kinds, where[key]) for key, kinds in twice.items()}
+    assert ("_queued", 2) in seen  # the check sees the refinement sweep's calls

@@ -125,7 +125,7 @@ def _pieces(a, inv_h, coef, falling, u, nd):
     out = np.zeros((nd + 1, m, dim))
     for q in range(m):
         x = u[q]
-        lo = _bisect(a, 0, ns, x)  # the last span starting at or before x
+        lo = _bisect(a, np.int64(0), ns, x)  # the last span starting at or before x
         xx = (x - a[lo]) * inv_h[lo]
         scale = 1.0
         for r in range(min(nd, p) + 1):
@@ -191,7 +191,7 @@ def _bisect(a, lo, hi, x):
 @jit(internal=True)
 def _span_of(a, x):
     """The last span starting at or before ``x`` (the first one for an ``x`` before them all)."""
-    return _bisect(a, 0, a.shape[0], x)
+    return _bisect(a, np.int64(0), a.shape[0], x)
 
 
 @jit(internal=True)
@@ -210,15 +210,15 @@ def _speed_at(a, inv_h, coef, falling, u):
     x = (u - a[s]) * inv_h[s]
     sq = 0.0
     if coef.shape[2] == 4:
-        w = _horner(coef, falling, s, 3, x, 0)
-        w1 = _horner(coef, falling, s, 3, x, 1) * inv_h[s]
+        w = _horner(coef, falling, s, np.int64(3), x, np.int64(0))
+        w1 = _horner(coef, falling, s, np.int64(3), x, np.int64(1)) * inv_h[s]
         for e in range(3):
-            v = _horner(coef, falling, s, e, x, 0)
-            d = (_horner(coef, falling, s, e, x, 1) * inv_h[s] - w1 * v / w) / w
+            v = _horner(coef, falling, s, e, x, np.int64(0))
+            d = (_horner(coef, falling, s, e, x, np.int64(1)) * inv_h[s] - w1 * v / w) / w
             sq += d * d
     else:
         for e in range(coef.shape[2]):
-            d = _horner(coef, falling, s, e, x, 1) * inv_h[s]
+            d = _horner(coef, falling, s, e, x, np.int64(1)) * inv_h[s]
             sq += d * d
     return math.sqrt(sq)
 

@@ -448,7 +448,7 @@ def fine_edge_grids(length, line, gs, gkappa, goff, step, target, angle, deviati
             at += num
             off[k + 1] = at
             continue
-        _linspace_into(length[k], num, lin, 0)
+        _linspace_into(length[k], num, lin, np.int64(0))
         a = goff[k]
         b = goff[k + 1]
         ordered = True

@@ -370,9 +370,9 @@ def refine(P, T, N, C, VT, H, MARK, BLK, CA, CB, CO, CC, FREE, NEWT, cnt, Q, INQ
         # neighbours' rows half as many pops later (its own row is in the cache by then); hints only,
         # whatever the element holds by then (kernel.prefetch)
         if qs[2] > PREFETCH_AHEAD:
-            prefetch_row(T, _queued(Q, qs, PREFETCH_AHEAD))
+            prefetch_row(T, _queued(Q, qs, np.int64(PREFETCH_AHEAD)))
         if qs[2] > PREFETCH_AHEAD // 2:
-            u = _queued(Q, qs, PREFETCH_AHEAD // 2)
+            u = _queued(Q, qs, np.int64(PREFETCH_AHEAD // 2))
             if 0 <= u < n_slots and T[u, 0] >= 0:
                 for i in range(3):
                     prefetch_row(P, T[u, i])
