@@ -151,7 +151,7 @@ def test_a_face_whose_boundary_sizes_are_within_one_grading_step_gets_its_size_t
         assert 0.8 < np.median(length) < 1.1
 
 
-def _feature_oracle(p, nrm, off, edge, verts, close, reach):
+def _feature_oracle(p, nrm, off, edge, verts, close, radius):
     """:func:`delvor.cad._sizing.feature_distances` in numpy, every pair of points at once."""
     m = len(off) - 1
     owner = np.repeat(np.arange(m), np.diff(off))
@@ -165,7 +165,7 @@ def _feature_oracle(p, nrm, off, edge, verts, close, reach):
     ok = looks[owner[:, None], owner[None, :]]
     ok &= dx * nrm[:, None, 0] + dy * nrm[:, None, 1] >= 0.5 * dist
     ok &= -dx * nrm[None, :, 0] + -dy * nrm[None, :, 1] >= 0.0
-    ok &= dist < reach
+    ok &= dist < radius
     return np.where(ok, dist, np.inf).min(axis=1)
 
 
@@ -207,28 +207,29 @@ def _feature_searches():
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_the_feature_distances_by_cells_are_those_of_every_pair(seed):
     """A rim around holes: every hole's box is inside the rim's, so the pairs to compare hold far more point
-    pairs than there are points and the points are sorted into cells of side ``reach``; the distances are
-    those of the search over every pair, to the bit, and of a plain oracle (only those below ``reach``)."""
+    pairs than there are points and the points are sorted into cells at least the radius wide; the
+    distances are those of the search over every pair, to the bit, and of a plain oracle (only those below
+    the radius)."""
     pairs_search, cells_search = _feature_searches()
     rng = np.random.default_rng(seed)
     p, nrm, off, edge, verts = _ring_and_holes(rng, n_holes=8, n_outer=400)
     m = len(off) - 1
     close = np.ones((m, m), dtype=np.bool_)
-    for reach in (0.9, 2.0, 3.5):
+    for radius in (0.9, 2.0, 3.5):
         pairs = sum(
             (off[i + 1] - off[i]) * (off[j + 1] - off[j]) for i in range(m) for j in range(m) if i != j
         )
         assert pairs > _sizing._GRID_PAIRS_PER_POINT * len(p)  # the cells are used
         got = np.full(len(p), np.inf)
-        _sizing.feature_distances(p, nrm, off, edge, verts, close, reach, got)
+        _sizing.feature_distances(p, nrm, off, edge, verts, close, radius, got)
         ref = np.full(len(p), np.inf)
-        pairs_search(p, nrm, off, edge, verts, close, reach, ref)
+        pairs_search(p, nrm, off, edge, verts, close, radius, ref)
         assert np.array_equal(got, ref)
-        oracle = _feature_oracle(p, nrm, off, edge, verts, close, reach)  # numpy's hypot: the last bit apart
+        oracle = _feature_oracle(p, nrm, off, edge, verts, close, radius)  # numpy's hypot: the last bit apart
         assert np.array_equal(np.isfinite(got), np.isfinite(oracle))
         assert np.allclose(got[np.isfinite(got)], oracle[np.isfinite(oracle)], rtol=1e-15, atol=0.0)
-        assert np.isfinite(got).sum() > 50 and (got[np.isfinite(got)] < reach).all()
+        assert np.isfinite(got).sum() > 50 and (got[np.isfinite(got)] < radius).all()
         # a point's own rim and the quarter arcs sharing its vertices never count
         cells = np.full(len(p), np.inf)
-        cells_search(p, nrm, off, edge, verts, close, reach, cells)
+        cells_search(p, nrm, off, edge, verts, close, radius, cells)
         assert np.array_equal(cells, got)

@@ -131,7 +131,7 @@ def feature_distances(p, nrm, off, edge, verts, close, radius, best):
 
     When the pairs of polylines to compare hold many more point pairs than there are points (long edges
     whose boxes overlap, as a large circle's does every hole inside it), the points are sorted into square
-    cells of side ``radius`` and each point looks at the points of the 3 x 3 cells around its own only
+    cells at least ``radius`` wide and each point looks at the points of the 3 x 3 cells around its own only
     (:func:`_feature_distances_cells`); otherwise every pair is compared (:func:`_feature_distances_pairs`).
     Both give the same distances."""
     m = off.shape[0] - 1
@@ -165,9 +165,10 @@ def _feature_distances_pairs(p, nrm, off, edge, verts, close, radius, best):
 
 @jit(allocates=True, internal=True)
 def _feature_distances_cells(p, nrm, off, edge, verts, close, radius, best):
-    """:func:`feature_distances`, the points sorted into square cells of side ``radius`` (keyed by column,
-    then row; larger cells when the box would need keys beyond int64, a point then still finding every
-    other within the radius in its 3 x 3 cells), each point against the points of the cells around its own."""
+    """:func:`feature_distances`, the points sorted into square cells (a counting sort: each cell's points
+    are one run of an index array) and each point compared with the points of the 3 x 3 cells around its
+    own. The cells are at least ``radius`` wide, so those hold every point within the radius; wider where
+    the box is large for its points, so that there are at most about four cells per point."""
     m = off.shape[0] - 1
     a0 = off[0]
     n = off[m] - a0
@@ -189,31 +190,39 @@ def _feature_distances_cells(p, nrm, off, edge, verts, close, radius, best):
         ymin = min(ymin, p[k, 1])
         xmax = max(xmax, p[k, 0])
         ymax = max(ymax, p[k, 1])
-    if not (math.isfinite(xmax - xmin) and math.isfinite(ymax - ymin)):
+    w = xmax - xmin
+    h = ymax - ymin
+    if not (math.isfinite(w) and math.isfinite(h)):
         _feature_distances_pairs(p, nrm, off, edge, verts, close, radius, best)
         return
-    cell = max(radius, (xmax - xmin) / 1e9, (ymax - ymin) / 1e9)
-    rows = int((ymax - ymin) / cell) + 3  # a column's keys leave a free row on each side
-    keys = np.empty(n, dtype=np.int64)
+    cell = max(radius, math.sqrt(w * h / (4.0 * n)), max(w, h) / (4.0 * n))
+    nx = int(w / cell) + 1
+    ny = int(h / cell) + 1
     col = np.empty(n, dtype=np.int64)
     row = np.empty(n, dtype=np.int64)
+    start = np.zeros(nx * ny + 1, dtype=np.int64)
     for k in range(n):
-        col[k] = int((p[a0 + k, 0] - xmin) / cell)
-        row[k] = int((p[a0 + k, 1] - ymin) / cell) + 1
-        keys[k] = col[k] * rows + row[k]
-    order = np.argsort(keys, kind="mergesort")
-    sk = keys[order]
+        col[k] = min(int((p[a0 + k, 0] - xmin) / cell), nx - 1)
+        row[k] = min(int((p[a0 + k, 1] - ymin) / cell), ny - 1)
+        start[row[k] * nx + col[k] + 1] += 1
+    for c in range(nx * ny):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    members = np.empty(n, dtype=np.int64)
+    for k in range(n):
+        c = row[k] * nx + col[k]
+        members[fill[c]] = k
+        fill[c] += 1
     for k in range(n):
         a = a0 + k
         i = owner[k]
         d_best = min(best[a], radius)
-        for c in range(col[k] - 1, col[k] + 2):
-            lo = np.searchsorted(sk, c * rows + row[k] - 1, side="left")
-            hi = np.searchsorted(sk, c * rows + row[k] + 1, side="right")
-            for q in range(lo, hi):
-                kb = order[q]
-                if allowed[i, owner[kb]]:
-                    d_best = _nearer(p, nrm, a, a0 + kb, d_best)
+        for r in range(max(row[k] - 1, 0), min(row[k] + 2, ny)):
+            for c in range(max(col[k] - 1, 0), min(col[k] + 2, nx)):
+                for q in range(start[r * nx + c], start[r * nx + c + 1]):
+                    kb = members[q]
+                    if allowed[i, owner[kb]]:
+                        d_best = _nearer(p, nrm, a, a0 + kb, d_best)
         if d_best < best[a] and d_best < radius:
             best[a] = d_best
 
