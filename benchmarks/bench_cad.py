@@ -3,7 +3,8 @@
 
 Cases: bd_warehouse's OpenBuilds router spindle mount (115 planar faces of 167), a polyhedral block made in
 build123d (chamfered corners, pockets and through slots, every face planar), a STEP file made by another
-CAD system and bd_warehouse's blind flange (4 planar faces of 16, a rim around eight bolt holes). Each (case, mesher) pair runs in a fresh subprocess that builds (or reads) the part first, untimed.
+CAD system and bd_warehouse's blind flange (4 planar faces of 16, a rim around eight bolt holes). Each
+(case, mesher) pair runs in a fresh subprocess that builds (or reads) the part first, untimed.
 
 - delvor: the first ``delvor.mesh`` call of the process is reported apart (numba compilation or cache load);
   then ``--repeat`` calls, median wall time, split with ``SurfaceMesh.info["timings"]`` of the median call.

@@ -151,14 +151,21 @@ def test_a_face_whose_boundary_sizes_are_within_one_grading_step_gets_its_size_t
         assert 0.8 < np.median(length) < 1.1
 
 
-def _feature_oracle(p, nrm, off, edge, verts, close, radius):
-    """:func:`delvor.cad._sizing.feature_distances` in numpy, every pair of points at once."""
-    m = len(off) - 1
-    owner = np.repeat(np.arange(m), np.diff(off))
+def _looked_at(edge, verts, close):
+    """Which polylines each one compares with in :func:`delvor.cad._sizing.feature_distances`: another one,
+    close, of another edge, with no vertex in common."""
     ends = verts[:, None, :, None]
     shared = ((ends >= 0) & (ends == verts[None, :, None, :])).any(axis=(2, 3))
     looks = close & (edge[:, None] != edge[None, :]) & ~shared
     np.fill_diagonal(looks, False)
+    return looks
+
+
+def _feature_oracle(p, nrm, off, edge, verts, close, radius):
+    """:func:`delvor.cad._sizing.feature_distances` in numpy, every pair of points at once."""
+    m = len(off) - 1
+    owner = np.repeat(np.arange(m), np.diff(off))
+    looks = _looked_at(edge, verts, close)
     dx = p[None, :, 0] - p[:, None, 0]  # [a, b]: from a to b
     dy = p[None, :, 1] - p[:, None, 1]
     dist = np.hypot(dx, dy)
@@ -215,21 +222,25 @@ def test_the_feature_distances_by_cells_are_those_of_every_pair(seed):
     p, nrm, off, edge, verts = _ring_and_holes(rng, n_holes=8, n_outer=400)
     m = len(off) - 1
     close = np.ones((m, m), dtype=np.bool_)
+    allowed = _looked_at(edge, verts, close)
     for radius in (0.9, 2.0, 3.5):
         pairs = sum(
             (off[i + 1] - off[i]) * (off[j + 1] - off[j]) for i in range(m) for j in range(m) if i != j
         )
         assert pairs > _sizing._GRID_PAIRS_PER_POINT * len(p)  # the cells are used
         got = np.full(len(p), np.inf)
-        _sizing.feature_distances(p, nrm, off, edge, verts, close, radius, got)
+        _sizing.feature_distances(p, nrm, off, edge, verts, close, radius, 1.0, got)
         ref = np.full(len(p), np.inf)
-        pairs_search(p, nrm, off, edge, verts, close, radius, ref)
+        pairs_search(p, nrm, off, allowed, radius, ref)
         assert np.array_equal(got, ref)
+        half = np.full(len(p), np.inf)  # a feature factor below 1 widens the search by its inverse
+        _sizing.feature_distances(p, nrm, off, edge, verts, close, radius / 2, 0.5, half)
+        assert np.array_equal(half, got)
         oracle = _feature_oracle(p, nrm, off, edge, verts, close, radius)  # numpy's hypot: the last bit apart
         assert np.array_equal(np.isfinite(got), np.isfinite(oracle))
         assert np.allclose(got[np.isfinite(got)], oracle[np.isfinite(oracle)], rtol=1e-15, atol=0.0)
         assert np.isfinite(got).sum() > 50 and (got[np.isfinite(got)] < radius).all()
         # a point's own rim and the quarter arcs sharing its vertices never count
         cells = np.full(len(p), np.inf)
-        cells_search(p, nrm, off, edge, verts, close, radius, cells)
+        cells_search(p, nrm, off, allowed, radius, cells)
         assert np.array_equal(cells, got)

@@ -7,13 +7,13 @@ Written by ``python -m delvor.precompile --record`` (do not edit by hand); read 
 
 SIGNATURES = {
     'delvor.cad._field:_propagate': {
-        'seconds': 1.78,
+        'seconds': 2.13,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), float64, float64, float64, float64, float64, int64, int64, float64)",
         ],
     },
     'delvor.cad._nurbs:_interval_lengths': {
-        'seconds': 0.72,
+        'seconds': 0.78,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 3, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), float64, Array(float64, 1, 'C', False, aligned=True), Array(bool, 1, 'C', False, aligned=True))",
         ],
@@ -31,115 +31,115 @@ SIGNATURES = {
         ],
     },
     'delvor.cad._nurbs:_taylor_pieces': {
-        'seconds': 2.17,
+        'seconds': 2.10,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True), int64)",
         ],
     },
     'delvor.cad._sizing:cross_face_pass': {
-        'seconds': 3.54,
+        'seconds': 3.17,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), float64, float64)",
         ],
     },
     'delvor.cad._sizing:feature_apply': {
-        'seconds': 5.16,
+        'seconds': 5.57,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(bool, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), float64, Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.cad._sizing:feature_samples': {
-        'seconds': 0.49,
+        'seconds': 0.50,
         'signatures': [
             "(Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.cad._sizing:fine_edge_grids': {
-        'seconds': 2.78,
+        'seconds': 2.70,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(bool, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), float64, Array(float64, 1, 'C', False, aligned=True), float64, float64)",
         ],
     },
     'delvor.cad._sizing:grade_edges': {
-        'seconds': 0.18,
+        'seconds': 0.19,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), float64, float64, Array(float64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.cad._sizing:interp_pieces': {
-        'seconds': 0.57,
+        'seconds': 0.62,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True))",
         ],
     },
     'delvor.cad._sizing:loop_node_sizes': {
-        'seconds': 0.15,
+        'seconds': 0.16,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.cad._sizing:match_vertices': {
-        'seconds': 0.27,
+        'seconds': 0.28,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(bool, 1, 'C', False, aligned=True), float64, float64, Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.cad._sizing:place_pieces': {
-        'seconds': 0.42,
+        'seconds': 0.47,
         'signatures': [
             "(Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.adapt:refine_candidates': {
-        'seconds': 0.76,
+        'seconds': 0.75,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), int64, int64, Array(float64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), bool)",
         ],
     },
     'delvor.kernel.adapt:split_boundary_side': {
-        'seconds': 0.82,
+        'seconds': 0.80,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), int64, int64, float64, float64, float64, bool)",
         ],
     },
     'delvor.kernel.constrain:flag_segments': {
-        'seconds': 0.58,
+        'seconds': 0.56,
         'signatures': [
             "(Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True), int64)",
         ],
     },
     'delvor.kernel.constrain:lawson': {
-        'seconds': 1.13,
+        'seconds': 1.16,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), int64, int64, Array(int32, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.constrain:recover_segments': {
-        'seconds': 2.69,
+        'seconds': 2.75,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True), int64)",
         ],
     },
     'delvor.kernel.constrain:remove_exterior': {
-        'seconds': 0.51,
+        'seconds': 0.49,
         'signatures': [
             "(Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), int64, int64)",
         ],
     },
     'delvor.kernel.insert:boundary_triangulation': {
-        'seconds': 4.01,
+        'seconds': 3.89,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), int64, Array(int64, 1, 'C', False, aligned=True), int64)",
         ],
     },
     'delvor.kernel.intersect:check_coordinates': {
-        'seconds': 0.24,
+        'seconds': 0.23,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), float64, float64, Array(int64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.intersect:find_duplicate': {
-        'seconds': 0.57,
+        'seconds': 0.60,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True),)",
         ],
@@ -151,13 +151,13 @@ SIGNATURES = {
         ],
     },
     'delvor.kernel.intersect:find_intersection': {
-        'seconds': 2.96,
+        'seconds': 3.00,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.intersect:find_intersection_pairwise': {
-        'seconds': 0.79,
+        'seconds': 0.81,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True))",
         ],
@@ -175,7 +175,7 @@ SIGNATURES = {
         ],
     },
     'delvor.kernel.intersect:loop_areas': {
-        'seconds': 0.29,
+        'seconds': 0.27,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True))",
         ],
@@ -187,31 +187,31 @@ SIGNATURES = {
         ],
     },
     'delvor.kernel.locate:hilbert_keys': {
-        'seconds': 0.44,
+        'seconds': 0.41,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), int64)",
         ],
     },
     'delvor.kernel.locate:spatial_renumber': {
-        'seconds': 1.97,
+        'seconds': 1.87,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), int64, int64, int64, Array(int64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.refine:refine': {
-        'seconds': 4.34,
+        'seconds': 4.23,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.refine:seed_bad_shapes': {
-        'seconds': 0.17,
+        'seconds': 0.16,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), int64, float64, Array(uint8, 1, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.refine:seed_queue': {
-        'seconds': 0.20,
+        'seconds': 0.19,
         'signatures': [
             "(Array(int32, 2, 'A', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(uint8, 1, 'C', False, aligned=True), Array(int64, 1, 'C', False, aligned=True), int64)",
         ],
@@ -229,13 +229,13 @@ SIGNATURES = {
         ],
     },
     'delvor.kernel.smooth:cache_shapes': {
-        'seconds': 0.36,
+        'seconds': 0.33,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), int64, Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), int64)",
         ],
     },
     'delvor.kernel.smooth:cache_star_shapes': {
-        'seconds': 0.28,
+        'seconds': 0.29,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), int64, int64, Array(int64, 1, 'C', False, aligned=True), int64, Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True))",
         ],
@@ -247,25 +247,25 @@ SIGNATURES = {
         ],
     },
     'delvor.kernel.smooth:smooth_pass': {
-        'seconds': 1.06,
+        'seconds': 1.09,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), int64, int64, Array(int64, 1, 'C', False, aligned=True), int64, float64, float64, float64, Array(int64, 1, 'C', False, aligned=True), int64, Array(int32, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(float64, 2, 'C', False, aligned=True))",
         ],
     },
     'delvor.kernel.topology:append_mesh': {
-        'seconds': 0.39,
+        'seconds': 0.40,
         'signatures': [
             "(Array(float64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), int64, int64, Array(int32, 1, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), int64, Array(float64, 2, 'C', False, aligned=True), Array(float64, 1, 'C', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(uint8, 2, 'C', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), Array(int64, 2, 'C', False, aligned=True), int64)",
         ],
     },
     'delvor.kernel.topology:compact_elements': {
-        'seconds': 0.30,
+        'seconds': 0.31,
         'signatures': [
             "(Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), int64, int64, int64)",
         ],
     },
     'delvor.kernel.topology:find_edge': {
-        'seconds': 0.39,
+        'seconds': 0.38,
         'signatures': [
             "(Array(int32, 2, 'A', False, aligned=True), Array(int32, 2, 'A', False, aligned=True), Array(int32, 1, 'C', False, aligned=True), int64, int64, int64)",
         ],

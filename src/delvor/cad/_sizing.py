@@ -121,39 +121,43 @@ def _nearer(p, nrm, a, b, d_best):
 
 
 @jit(allocates=True)
-def feature_distances(p, nrm, off, edge, verts, close, radius, best):
+def feature_distances(p, nrm, off, edge, verts, close, reach, feature, best):
     """Local feature size of one face: for each boundary point ``a`` (of polyline ``i``), the distance to
     the nearest point ``b`` of another polyline ``j`` with ``close[i, j]``, of another edge sharing no
     vertex with it, such that ``b`` lies within 60 degrees of ``a``'s inward normal (``d . n_a >= |d| / 2``)
     and ``a`` lies on ``b``'s inner side (``-d . n_b >= 0``); ``best`` (pre-set to ``inf``) is lowered.
-    Only distances below ``radius`` count (:func:`feature_apply` passes the largest size in play divided
-    by the feature factor when that is below 1: a larger distance never limits a size).
+    Only distances that can limit a size count: below ``reach`` (the largest size in play) divided by the
+    ``feature`` factor when that is below 1.
 
     When the pairs of polylines to compare hold many more point pairs than there are points (long edges
     whose boxes overlap, as a large circle's does every hole inside it), the points are sorted into square
-    cells at least ``radius`` wide and each point looks at the points of the 3 x 3 cells around its own only
-    (:func:`_feature_distances_cells`); otherwise every pair is compared (:func:`_feature_distances_pairs`).
-    Both give the same distances."""
+    cells at least that radius wide and each point looks at the points of the 3 x 3 cells around its own
+    only (:func:`_feature_distances_cells`); otherwise every pair is compared
+    (:func:`_feature_distances_pairs`). Both give the same distances."""
+    radius = reach / min(feature, 1.0) if feature > 0.0 else reach
     m = off.shape[0] - 1
     n = off[m] - off[0]
+    allowed = np.zeros((m, m), dtype=np.bool_)
     pairs = 0
     for i in range(m):
         for j in range(m):
             if _compared(i, j, close, edge, verts):
+                allowed[i, j] = True
                 pairs += (off[i + 1] - off[i]) * (off[j + 1] - off[j])
     if pairs <= _GRID_PAIRS_PER_POINT * n or not (radius > 0.0 and math.isfinite(radius)):
-        _feature_distances_pairs(p, nrm, off, edge, verts, close, radius, best)
+        _feature_distances_pairs(p, nrm, off, allowed, radius, best)
     else:
-        _feature_distances_cells(p, nrm, off, edge, verts, close, radius, best)
+        _feature_distances_cells(p, nrm, off, allowed, radius, best)
 
 
 @jit(internal=True)
-def _feature_distances_pairs(p, nrm, off, edge, verts, close, radius, best):
-    """:func:`feature_distances`, every point against every point of the polylines it looks at."""
+def _feature_distances_pairs(p, nrm, off, allowed, radius, best):
+    """:func:`feature_distances`, every point against every point of the polylines it looks at
+    (``allowed[i, j]``)."""
     m = off.shape[0] - 1
     for i in range(m):
         for j in range(m):
-            if not _compared(i, j, close, edge, verts):
+            if not allowed[i, j]:
                 continue
             for a in range(off[i], off[i + 1]):
                 d_best = min(best[a], radius)
@@ -164,67 +168,70 @@ def _feature_distances_pairs(p, nrm, off, edge, verts, close, radius, best):
 
 
 @jit(allocates=True, internal=True)
-def _feature_distances_cells(p, nrm, off, edge, verts, close, radius, best):
-    """:func:`feature_distances`, the points sorted into square cells (a counting sort: each cell's points
-    are one run of an index array) and each point compared with the points of the 3 x 3 cells around its
-    own. The cells are at least ``radius`` wide, so those hold every point within the radius; wider where
-    the box is large for its points, so that there are at most about four cells per point."""
+def _feature_distances_cells(p, nrm, off, allowed, radius, best):
+    """:func:`feature_distances`, the points sorted into square cells (:func:`_buckets`) and each point
+    compared with the points of the 3 x 3 cells around its own. The cells are at least ``radius`` wide, so
+    those hold every point within the radius; wider where the box is large for its points, so that there
+    are at most about four cells per point."""
     m = off.shape[0] - 1
     a0 = off[0]
     n = off[m] - a0
     if n == 0:
         return
-    allowed = np.zeros((m, m), dtype=np.bool_)
     owner = np.empty(n, dtype=np.int64)
     for i in range(m):
         for k in range(off[i], off[i + 1]):
             owner[k - a0] = i
-        for j in range(m):
-            allowed[i, j] = _compared(i, j, close, edge, verts)
-    xmin = np.inf
-    ymin = np.inf
-    xmax = -np.inf
-    ymax = -np.inf
-    for k in range(a0, a0 + n):
-        xmin = min(xmin, p[k, 0])
-        ymin = min(ymin, p[k, 1])
-        xmax = max(xmax, p[k, 0])
-        ymax = max(ymax, p[k, 1])
-    w = xmax - xmin
-    h = ymax - ymin
-    if not (math.isfinite(w) and math.isfinite(h)):
-        _feature_distances_pairs(p, nrm, off, edge, verts, close, radius, best)
+    x = p[a0 : a0 + n, 0].copy()
+    y = p[a0 : a0 + n, 1].copy()
+    x0 = x.min()
+    y0 = y.min()
+    w = x.max() - x0
+    h = y.max() - y0
+    if not (math.isfinite(w) and math.isfinite(h)):  # no cell of a non-finite point
+        _feature_distances_pairs(p, nrm, off, allowed, radius, best)
         return
     cell = max(radius, math.sqrt(w * h / (4.0 * n)), max(w, h) / (4.0 * n))
     nx = int(w / cell) + 1
     ny = int(h / cell) + 1
-    col = np.empty(n, dtype=np.int64)
-    row = np.empty(n, dtype=np.int64)
-    start = np.zeros(nx * ny + 1, dtype=np.int64)
-    for k in range(n):
-        col[k] = min(int((p[a0 + k, 0] - xmin) / cell), nx - 1)
-        row[k] = min(int((p[a0 + k, 1] - ymin) / cell), ny - 1)
-        start[row[k] * nx + col[k] + 1] += 1
-    for c in range(nx * ny):
-        start[c + 1] += start[c]
-    fill = start[:-1].copy()
-    members = np.empty(n, dtype=np.int64)
-    for k in range(n):
-        c = row[k] * nx + col[k]
-        members[fill[c]] = k
-        fill[c] += 1
+    of, start, members = _buckets(x, y, x0, y0, cell, nx, ny)
     for k in range(n):
         a = a0 + k
         i = owner[k]
+        row = of[k] // nx
+        col = of[k] % nx
         d_best = min(best[a], radius)
-        for r in range(max(row[k] - 1, 0), min(row[k] + 2, ny)):
-            for c in range(max(col[k] - 1, 0), min(col[k] + 2, nx)):
+        for r in range(max(row - 1, 0), min(row + 2, ny)):
+            for c in range(max(col - 1, 0), min(col + 2, nx)):
                 for q in range(start[r * nx + c], start[r * nx + c + 1]):
                     kb = members[q]
                     if allowed[i, owner[kb]]:
                         d_best = _nearer(p, nrm, a, a0 + kb, d_best)
         if d_best < best[a] and d_best < radius:
             best[a] = d_best
+
+
+@jit(allocates=True, internal=True)
+def _buckets(x, y, x0, y0, c, nx, ny):
+    """Points ``(x, y)`` sorted into the ``nx`` x ``ny`` square cells of side ``c`` from ``(x0, y0)`` (the
+    last column and row also take what lies beyond): each point's cell ``row * nx + column``, and the
+    points of cell ``k`` as ``members[start[k]:start[k + 1]]``, in index order (a counting sort)."""
+    n = x.shape[0]
+    cell = np.empty(n, dtype=np.int64)
+    start = np.zeros(nx * ny + 1, dtype=np.int64)
+    for i in range(n):
+        ci = min(int((x[i] - x0) / c), nx - 1)
+        cj = min(int((y[i] - y0) / c), ny - 1)
+        cell[i] = cj * nx + ci
+        start[cell[i] + 1] += 1
+    for k in range(nx * ny):
+        start[k + 1] += start[k]
+    fill = start[:-1].copy()
+    members = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        members[fill[cell[i]]] = i
+        fill[cell[i]] += 1
+    return cell, start, members
 
 
 @jit(allocates=True)
@@ -248,21 +255,9 @@ def cone_envelope(x, y, h, alpha):
     c = max(2.0 * math.sqrt(max((x1 - x0) * (y1 - y0), span * span * 1e-4) / n), span / 4096.0)
     nx = int((x1 - x0) / c) + 1
     ny = int((y1 - y0) / c) + 1
-    cell = np.empty(n, dtype=np.int64)
-    start = np.zeros(nx * ny + 1, dtype=np.int64)
-    for i in range(n):
-        ci = min(int((x[i] - x0) / c), nx - 1)
-        cj = min(int((y[i] - y0) / c), ny - 1)
-        cell[i] = cj * nx + ci
-        start[cell[i] + 1] += 1
-    for k in range(nx * ny):
-        start[k + 1] += start[k]
-    fill = start[:-1].copy()
-    members = np.empty(n, dtype=np.int64)
+    cell, start, members = _buckets(x, y, x0, y0, c, nx, ny)
     cell_low = np.full(nx * ny, np.inf)
     for i in range(n):
-        members[fill[cell[i]]] = i
-        fill[cell[i]] += 1
         cell_low[cell[i]] = min(cell_low[cell[i]], h[i])
     for i in range(n):
         best = h[i]
@@ -614,9 +609,7 @@ def feature_apply(p, s, off, face_off, rev, loop, edge, verts, slot, reach, feat
                 gx = max(0.0, max(lo[i, 0] - hi[j, 0], lo[j, 0] - hi[i, 0]))
                 gy = max(0.0, max(lo[i, 1] - hi[j, 1], lo[j, 1] - hi[i, 1]))
                 close[i, j] = math.hypot(gx, gy) < reach[f]
-        # the distances that can limit a size: below reach / feature (reach is the largest size in play)
-        radius = reach[f] / min(feature, 1.0) if feature > 0.0 else reach[f]
-        feature_distances(p, nrm, loff, edge[r0:r1], verts[r0:r1], close, radius, best)
+        feature_distances(p, nrm, loff, edge[r0:r1], verts[r0:r1], close, reach[f], feature, best)
         for k in range(nr):
             r = r0 + k
             a = off[r]

@@ -215,9 +215,7 @@ def feature_limits(
     close = np.hypot(gap[..., 0], gap[..., 1]) < reach
     edge = np.array([r[0] for r in recs], dtype=np.int64)
     best = np.full(len(p), np.inf)
-    # the distances that can limit a size: below reach / feature
-    radius = float(reach) / min(opts.feature, 1.0) if opts.feature > 0 else float(reach)
-    _sizing.feature_distances(p, nrm, off, edge, verts, close, radius, best)
+    _sizing.feature_distances(p, nrm, off, edge, verts, close, float(reach), float(opts.feature), best)
     out: dict[int, np.ndarray] = {}
     lim = opts.feature * best
     finite = np.isfinite(lim)
