@@ -59,11 +59,13 @@ REPO = HERE.parent
 DEFAULT_STEP = REPO / ".." / "shared" / "cad" / "trimesh_featuretype.step"
 EQUILATERAL = math.sqrt(3) / 4
 
-# delvor variants: the defaults, a uniform sizing closer to what Gmsh is asked for (no local feature size,
-# no curvature refinement beyond 45 degrees a segment), and the defaults with the faces meshed through an
-# executor of one worker per usable CPU (threads; processes, started once by the first call)
+# delvor variants: the defaults, the defaults with every face meshed on its own (no face takes the mesh of
+# a face it is a translated copy of), a uniform sizing closer to what Gmsh is asked for (no local feature
+# size, no curvature refinement beyond 45 degrees a segment), and the defaults with the faces meshed through
+# an executor of one worker per usable CPU (threads; processes, started once by the first call)
 DELVOR = {
     "delvor": {},
+    "delvor-alone": {"copies": False},
     "delvor-uniform": {"feature": 0.0, "curvature": None},
     "delvor-threads": {"executor": "threads"},
     "delvor-processes": {"executor": "processes"},
@@ -504,6 +506,8 @@ def report(args, argv, meshers, rows) -> str:
         "`delvor.precompile.compile_kernels`). Gmsh: `generate(2)` alone, Frontal-Delaunay, one thread, "
         "`Mesh.MeshSizeMin = Max = size`, only the surfaces of type `Plane` visible with `Mesh.MeshOnlyVisible`",
         "- `delvor` uses the defaults (curvature 15°, local feature size, grading 1.25 from short edges); "
+        "`delvor-alone` passes `copies=False` (every face meshed on its own; by default a face that is a translated "
+        "copy of another in its plane frame gets that face's mesh, moved); "
         "`delvor-uniform` passes `feature=0, curvature=None`; `delvor-threads` and `delvor-processes` are the "
         "defaults with `executor=` a `ThreadPoolExecutor` / `ProcessPoolExecutor` (spawn) of one worker per "
         "usable CPU, made before the first call and kept for the timed ones (the processes start in the first "

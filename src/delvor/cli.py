@@ -4,7 +4,7 @@
 
     delvor mesh INPUT --size S [--min-size H] [--grading G] [--curvature DEG] [--faces planar|0,3,5]
                       -o OUTPUT [-o OUTPUT ...] [--plot PNG] [--histogram PNG] [--msh-version 4.1|2.2]
-                      [--jobs N]
+                      [--jobs N] [--no-copies]
     delvor demo [--size S]          # a built-in bracket -> demo.msh, demo.vtu, demo.png in the current folder
     delvor info FILE                # quality report of any mesh file meshio reads
     delvor compile [--jobs N]       # compile the kernels into numba's cache ahead of first use
@@ -299,6 +299,9 @@ def quality_table(
 
 def _surface_rows(sm) -> list[tuple[str, str]]:
     rows = [("CAD faces meshed", f"{len(sm.face_id_list)}")]
+    copied = (sm.info or {}).get("copied_faces") or {}
+    if copied:
+        rows[0] = ("CAD faces meshed", f"{len(sm.face_id_list)} ({len(copied)} of them copies of another, moved)")
     if sm.skipped_faces:
         kinds: dict[str, int] = {}
         for s in sm.skipped_faces:
@@ -386,6 +389,7 @@ def _cmd_mesh(args) -> int:
     if args.curvature is not _KEEP:
         options["curvature"] = args.curvature
     options["faces"] = args.faces
+    options["copies"] = args.copies
     _compile_first("mesh", args.quiet)
     t0 = time.perf_counter()
     with _face_executor(args.jobs) as executor, _face_progress(args.progress) as progress:
@@ -582,6 +586,13 @@ def _parser() -> argparse.ArgumentParser:
         metavar="N",
         help="mesh the faces in N threads (default 1; 0: one per CPU; little gain on many small faces); the mesh "
         "is the same",
+    )
+    m.add_argument(
+        "--copies",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="a face that is a translated copy of another gets its mesh, moved (default); --no-copies meshes "
+        "every face on its own",
     )
     m.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
     m.set_defaults(func=_cmd_mesh)

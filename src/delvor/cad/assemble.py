@@ -226,6 +226,7 @@ def mesh(
     max_points=None,
     executor=None,
     progress=None,
+    copies=True,
     **kernel_options,
 ) -> SurfaceMesh:
     """Mesh the planar faces of a CAD model into one conforming surface mesh.
@@ -282,6 +283,12 @@ def mesh(
     progress : callable, optional
         ``progress(done, total)``, called in the calling thread with ``total`` the number of planar faces:
         once before the first face is meshed, then as faces finish (or are skipped as degenerate).
+    copies : bool
+        A face that is a translated copy of an earlier one in its plane frame (a hole of a row, one of
+        identical pockets: the same boundary nodes up to a translation, the same sizes) gets that face's
+        mesh, moved: its own boundary nodes, the other's interior nodes shifted, the same triangles
+        (:mod:`delvor.cad.copies`; ``info["copied_faces"]`` maps each such face to its source). False
+        meshes every face on its own.
 
     Returns
     -------
@@ -477,8 +484,9 @@ def mesh(
 
     tris, tri_face = [], []
     face_meshes, face_nodes, frames = {}, {}, {}
+    copied: dict[int, int] = {}
     n_skipped = sum(isinstance(p, SkippedFace) for p in plan)
-    results = run_faces(tasks, executor, progress, total=len(planar), done=n_skipped)
+    results = run_faces(tasks, executor, progress, total=len(planar), done=n_skipped, copies=bool(copies))
     try:
         for item in plan:
             if isinstance(item, SkippedFace):
@@ -517,6 +525,8 @@ def mesh(
             tri_face.append(np.full(m.n_triangles, f, dtype=np.int64))
             face_meshes[f] = m
             face_nodes[f] = l2g
+            if "copy_of" in m.info:
+                copied[f] = int(m.info["copy_of"])
             frames[f] = fl.frame
     finally:
         results.close()
@@ -551,6 +561,7 @@ def mesh(
         edge_faces={e: list(maps.edge_faces[e]) for e in geoms},
         timings=timings,
         executor=None if executor is None else type(executor).__name__,
+        copied_faces=copied,
     )
     skipped.sort(key=lambda s: s.face_id)
     return SurfaceMesh(

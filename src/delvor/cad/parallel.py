@@ -192,28 +192,72 @@ def run_faces(
     progress: Callable[[int, int], Any] | None = None,
     total: int | None = None,
     done: int = 0,
+    copies: bool = True,
 ) -> Iterator[tuple]:
     """Mesh the faces of ``tasks``; yield ``(Mesh2D, None)`` or ``(None, MeshError)`` for each task, in the
     order of ``tasks``.
 
-    Serial when ``executor`` is None (each face meshed when its result is asked for). With an executor every
-    face is submitted at once, in batches, largest faces first; the results are still yielded in task order.
-    Closing the generator early (the caller raising on a face's error) cancels the batches not yet started.
-    ``progress(done, total)`` is called in this thread: once at the start with ``done`` faces already
-    accounted for, then as faces finish.
+    With ``copies``, a face that is a translated copy of an earlier one (:func:`delvor.cad.copies.find_copies`)
+    gets that face's mesh, moved (or is meshed on its own, in this process, when the move fails its check or
+    the earlier face failed). The other faces are meshed serially when ``executor`` is None (each face when
+    its result is asked for); with an executor every one is submitted at once, in batches, largest faces
+    first; the results are still yielded in task order. Closing the generator early (the caller raising on a
+    face's error) cancels the batches not yet started. ``progress(done, total)`` is called in this thread:
+    once at the start with ``done`` faces already accounted for, then as faces finish.
     """
+    from .copies import find_copies, translated
+
     total = len(tasks) + done if total is None else total
+    count = [done]
+
+    def advance(n: int) -> None:
+        count[0] += n
+        if progress is not None:
+            progress(count[0], total)
+
     if progress is not None:
         progress(done, total)
+    source = find_copies(tasks) if copies else [-1] * len(tasks)
+    own = [k for k in range(len(tasks)) if source[k] < 0]
+    wanted = {s for s in source if s >= 0}
+    results = _run_tasks([tasks[k] for k in own], executor, advance)
+    kept: dict[int, tuple] = {}  # the results that copies are made from
+    try:
+        for k, task in enumerate(tasks):
+            s = source[k]
+            if s < 0:
+                out = next(results)
+                if k in wanted:
+                    kept[k] = out
+            else:
+                t0 = time.perf_counter()
+                m, exc = kept[s]
+                copy = translated(m, tasks[s], task) if exc is None else None
+                if copy is None:
+                    out = _meshed_here(task)
+                else:
+                    copy.info["task_time"] = time.perf_counter() - t0
+                    out = (copy, None)
+                advance(1)
+            yield out
+    finally:
+        results.close()
+
+
+def _meshed_here(task: FaceTask) -> tuple:
+    try:
+        return _to_mesh2d(mesh_face_task(task)), None
+    except MeshError as exc:
+        return None, exc
+
+
+def _run_tasks(tasks: list[FaceTask], executor, advance: Callable[[int], None]) -> Iterator[tuple]:
+    """:func:`run_faces` without the copies: each task meshed (here, or through ``executor``), the results
+    in task order, ``advance(n)`` called as ``n`` more faces finish."""
     if executor is None:
         for task in tasks:
-            try:
-                out = (_to_mesh2d(mesh_face_task(task)), None)
-            except MeshError as exc:
-                out = (None, exc)
-            done += 1
-            if progress is not None:
-                progress(done, total)
+            out = _meshed_here(task)
+            advance(1)
             yield out
         return
 
@@ -227,14 +271,11 @@ def run_faces(
     reported = [False] * len(futures)
 
     def report(finished) -> None:
-        nonlocal done
         for fut in finished:
             b = index_of[fut]
             if not reported[b]:
                 reported[b] = True
-                done += len(batches[b])
-                if progress is not None:
-                    progress(done, total)
+                advance(len(batches[b]))
 
     results: dict[int, list] = {}
     left = [len(batch) for batch in batches]  # results of each batch not yet yielded
