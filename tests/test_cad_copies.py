@@ -107,9 +107,6 @@ def test_run_faces_copies_serially_and_through_an_executor_and_names_each_failin
     assert str(errors[0]).startswith("face 0 ") and str(errors[1]).startswith("face 1 ")
 
 
-build123d = pytest.importorskip("build123d")
-
-
 def pocketed_bar(n=4):
     """A bar with a row of ``n`` identical rectangular pockets and through slots."""
     from build123d import Box, Pos
@@ -124,6 +121,7 @@ def pocketed_bar(n=4):
 
 @pytest.fixture(scope="module")
 def bar():
+    pytest.importorskip("build123d")
     return pocketed_bar()
 
 
@@ -155,6 +153,7 @@ def test_the_pockets_of_a_cad_part_are_copies(bar):
 
 
 def test_the_command_reports_the_copies_and_can_mesh_every_face_alone(tmp_path, capsys):
+    pytest.importorskip("build123d")
     import delvor
     from delvor.cli import main
 
