@@ -331,7 +331,9 @@ def mesh(
     _check_node_estimate(maps, planar, face_h, opts.size, max_points)
 
     face_edges = {f: maps.face_edges(f) for f in planar}
-    used_edges = sorted({e for f in planar for e in face_edges[f] if not occ.is_degenerated(maps.edges[e])})
+    face_edge_ids = {e for f in planar for e in face_edges[f]}
+    degenerated = {e for e in face_edge_ids if occ.is_degenerated(maps.edges[e])}
+    used_edges = sorted(face_edge_ids - degenerated)
     if non_manifold == "error":
         for e in used_edges:
             if len(maps.edge_faces[e]) > 2:
@@ -373,7 +375,7 @@ def mesh(
 
     # -- 3. loops --------------------------------------------------------------------------------------
     t0 = time.perf_counter()
-    loops = {f: face_loops(f, maps.faces[f], maps, vertex_of, collapsed) for f in planar}
+    loops = {f: face_loops(f, maps.faces[f], maps, vertex_of, collapsed, degenerated) for f in planar}
     timings["loops"] = time.perf_counter() - t0
 
     # -- 4. sizes and samples --------------------------------------------------------------------------

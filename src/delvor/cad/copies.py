@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["TOLERANCE", "find_copies", "translated"]
+__all__ = ["TOLERANCE", "doubled_areas", "find_copies", "translated"]
 
 #: largest offset of a boundary node from its translated counterpart, as a fraction of the face's smallest
 #: size (and the relative tolerance of the node sizes): far below anything that could turn a triangle over
@@ -29,17 +29,22 @@ TOLERANCE = 1e-9
 _AREA_MARGIN = 0.5
 
 
-def _key(task, rel: np.ndarray) -> tuple:
-    """A coarse key that copies share (candidates are then compared node by node)."""
-    ext = rel.max(axis=0) - rel.min(axis=0) if len(rel) else np.zeros(2)
-    scale = max(float(task.h_min), 1e-300)
+def _key(task, x0: np.ndarray) -> tuple:
+    """A coarse key that copies share (candidates are then compared node by node): the loops' node counts,
+    the face's size parameters and each loop's last node relative to the first node, rounded."""
+    q = 1e-6 * max(float(task.h_min), 1e-300)
     return (
         tuple(len(lp) for lp in task.loops),
         float(task.h_face),
         float(task.alpha),
         float(task.h_min),
-        tuple(round(float(v) / (1e-6 * scale)) for v in ext),
+        tuple(round(v / q) for lp in task.loops for v in (lp[-1] - x0).tolist()),
     )
+
+
+def _relative(task) -> np.ndarray:
+    xy = np.concatenate(task.loops)
+    return xy - xy[0]
 
 
 def _same(a, rel_a: np.ndarray, b, rel_b: np.ndarray) -> bool:
@@ -58,49 +63,53 @@ def find_copies(tasks) -> list[int]:
 
     A source is always a task that is itself no copy (the first of its kind)."""
     source = [-1] * len(tasks)
-    seen: dict[tuple, list[tuple[int, np.ndarray]]] = {}
+    seen: dict[tuple, list[int]] = {}
+    rel: dict[int, np.ndarray] = {}  # relative nodes, computed for the tasks that meet a candidate
     for k, task in enumerate(tasks):
-        xy = np.concatenate(task.loops) if task.loops else np.zeros((0, 2))
-        if not len(xy):
+        if not task.loops or not len(task.loops[0]):
             continue
-        rel = xy - xy[0]
-        key = _key(task, rel)
-        bucket = seen.setdefault(key, [])
-        for s, rel_s in bucket:
-            if _same(tasks[s], rel_s, task, rel):
+        bucket = seen.setdefault(_key(task, task.loops[0][0]), [])
+        for s in bucket:
+            if s not in rel:
+                rel[s] = _relative(tasks[s])
+            if k not in rel:
+                rel[k] = _relative(task)
+            if _same(tasks[s], rel[s], task, rel[k]):
                 source[k] = s
                 break
         else:
-            bucket.append((k, rel))
+            bucket.append(k)
     return source
 
 
-def _doubled_areas(p: np.ndarray, tri: np.ndarray) -> np.ndarray:
-    a, b, c = p[tri[:, 0]], p[tri[:, 1]], p[tri[:, 2]]
-    return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+def doubled_areas(p: np.ndarray, tri: np.ndarray) -> np.ndarray:
+    """Twice the signed area of each triangle ``tri`` of the points ``p``."""
+    c = p[tri]  # (n, 3, 2)
+    return (c[:, 1, 0] - c[:, 0, 0]) * (c[:, 2, 1] - c[:, 0, 1]) - (c[:, 1, 1] - c[:, 0, 1]) * (
+        c[:, 2, 0] - c[:, 0, 0]
+    )
 
 
-def translated(mesh, src, dst):
+def translated(mesh, src, dst, areas: np.ndarray | None = None):
     """The mesh of task ``src`` moved onto task ``dst`` (a copy found by :func:`find_copies`), or None when a
     triangle would lose more than half its area (then ``dst`` is meshed on its own).
 
-    ``mesh`` is the :class:`delvor.Mesh2D` of ``src``; the result's first points are ``dst``'s boundary
+    ``mesh`` is the :class:`delvor.Mesh2D` of ``src`` and ``areas`` its :func:`doubled_areas` (computed when
+    not given: a source of many copies gives them once); the result's first points are ``dst``'s boundary
     nodes as given, its interior nodes ``src``'s shifted by the translation of the two first nodes."""
     from ..mesh2d import Mesh2D
 
-    xs = np.concatenate(src.loops)
-    xd = np.concatenate(dst.loops)
-    nb = len(xd)
-    if mesh.n_boundary_nodes != nb or len(xs) != nb:
+    nb = mesh.n_boundary_nodes
+    if sum(len(lp) for lp in dst.loops) != nb or sum(len(lp) for lp in src.loops) != nb:
         return None
-    shift = xd[0] - xs[0]
+    shift = dst.loops[0][0] - src.loops[0][0]
     points = np.empty_like(mesh.points)
-    points[:nb] = xd
-    points[nb:] = mesh.points[nb:] + shift
+    np.concatenate(dst.loops, out=points[:nb])
+    np.add(mesh.points[nb:], shift, out=points[nb:])
     tri = mesh.triangles
-    if len(tri) and not bool(
-        (_doubled_areas(points, tri) > _AREA_MARGIN * _doubled_areas(mesh.points, tri)).all()
-    ):
+    if areas is None:
+        areas = doubled_areas(mesh.points, tri)
+    if len(tri) and not bool((doubled_areas(points, tri) > _AREA_MARGIN * areas).all()):
         return None
     info = dict(mesh.info)
     info["copy_of"] = int(src.index)

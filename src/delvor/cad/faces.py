@@ -51,9 +51,16 @@ class FaceLoops:
 
 
 def face_loops(
-    index: int, face, maps: occ.ShapeMaps, vertex_of: np.ndarray, collapsed: set[int]
+    index: int,
+    face,
+    maps: occ.ShapeMaps,
+    vertex_of: np.ndarray,
+    collapsed: set[int],
+    degenerated: set[int] | None = None,
 ) -> FaceLoops:
-    """Loops of face ``index``; ``vertex_of`` maps a vertex id to its node (merged vertices share one).
+    """Loops of face ``index``; ``vertex_of`` maps a vertex id to its node (merged vertices share one). The
+    edges in ``collapsed`` and the degenerated ones (those in ``degenerated`` when it is given, else each
+    edge is asked) are left out.
 
     Raises :class:`delvor.InvalidFace` when a wire does not close.
     """
@@ -66,7 +73,9 @@ def face_loops(
             e = maps.edge_index(edge)
             if e < 0:  # pragma: no cover - an edge of the face is always in the shape's map
                 raise InvalidFace(f"face {index}: an edge of wire {w} is not in the shape")
-            if e in collapsed or occ.is_degenerated(maps.edges[e]):
+            if e in collapsed or (
+                e in degenerated if degenerated is not None else occ.is_degenerated(maps.edges[e])
+            ):
                 dropped.append(e)
                 continue
             ids.append(e)
@@ -351,12 +360,9 @@ def prepare_cross_face(face_loops: list[FaceLoops], sampling, caches: list[dict]
         k1 = k + len(edges)
         a, b = off_l[k], off_l[k1]
         ga, gb = goff_l[k], goff_l[k1]
-        cache["index"] = index[a:b].copy()
-        cache["grid"] = grid_all[a:b].copy()
+        # views of the gathered arrays (contiguous slices, never written)
+        cache["index"] = index[a:b]
+        cache["grid"] = grid_all[a:b]
         cache["off"] = off[k : k1 + 1] - a
-        cache["chords"] = (
-            gs_all[ga:gb].copy(),
-            np.ascontiguousarray(fl.frame.to_2d(gxyz_all[ga:gb].copy())),
-            goff[k : k1 + 1] - ga,
-        )
+        cache["chords"] = (gs_all[ga:gb], fl.frame.to_2d(gxyz_all[ga:gb]), goff[k : k1 + 1] - ga)
         k = k1

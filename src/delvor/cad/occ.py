@@ -103,7 +103,9 @@ as_wire = _downcast("Wire")
 as_vertex = _downcast("Vertex")
 
 
+@functools.cache
 def ocp_version() -> str:
+    """The OCP (OCCT) version string (looked up once: the package metadata takes about a millisecond)."""
     try:
         from OCP import Standard_Version  # type: ignore[attr-defined]
 

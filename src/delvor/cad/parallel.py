@@ -205,7 +205,7 @@ def run_faces(
     face's error) cancels the batches not yet started. ``progress(done, total)`` is called in this thread:
     once at the start with ``done`` faces already accounted for, then as faces finish.
     """
-    from .copies import find_copies, translated
+    from .copies import doubled_areas, find_copies, translated
 
     total = len(tasks) + done if total is None else total
     count = [done]
@@ -222,6 +222,7 @@ def run_faces(
     wanted = {s for s in source if s >= 0}
     results = _run_tasks([tasks[k] for k in own], executor, advance)
     kept: dict[int, tuple] = {}  # the results that copies are made from
+    areas: dict[int, np.ndarray] = {}  # their triangles' doubled areas, for the copies' check
     try:
         for k, task in enumerate(tasks):
             s = source[k]
@@ -232,7 +233,11 @@ def run_faces(
             else:
                 t0 = time.perf_counter()
                 m, exc = kept[s]
-                copy = translated(m, tasks[s], task) if exc is None else None
+                copy = None
+                if exc is None:
+                    if s not in areas:
+                        areas[s] = doubled_areas(m.points, m.triangles)
+                    copy = translated(m, tasks[s], task, areas[s])
                 if copy is None:
                     out = _meshed_here(task)
                 else:
