@@ -261,7 +261,8 @@ def mesh(
     non_manifold : "error" or "allow"
         What to do with an edge shared by more than two faces.
     min_angle, smooth, max_points, **kernel_options
-        Passed to :func:`delvor.triangulate` for every face. ``max_points`` (default the kernel's) also
+        Passed to :func:`delvor.triangulate` for every face (``threads`` too, which also bounds the threads
+        of the faces meshed side by side, below). ``max_points`` (default the kernel's) also
         bounds the whole model: when the planar faces' areas at their target sizes would need more nodes
         than that (``2 A / (sqrt(3) h^2)`` summed over the faces), :class:`delvor.TooManyPoints` is raised
         before any edge is sampled.
@@ -270,7 +271,11 @@ def mesh(
         ``ProcessPoolExecutor``, ``dask.distributed.Client.get_executor()``, ... The edges are sampled once
         here; each face goes out as plain arrays (never an OCP shape) and the result is the serial one, bit
         for bit. A face's error comes back as the same :class:`delvor.MeshError` subclass, naming the face.
-        None (default): one face after the other. The kernels release the GIL, but a face is some thirty
+        None (default): the larger faces (from about 1,200 expected nodes to the 60,000 from which a face
+        is refined in pieces on several threads by itself) on threads side by side, one per usable CPU
+        (``threads=1`` in the kernel options: none), while this thread waits, then the others one after
+        the other; the mesh is the same either way (``face_meshes[f].info["side_by_side"]`` says which
+        went side by side). The kernels release the GIL, but a face is some thirty
         kernel calls with Python between them, each taking the GIL back: on parts of many small faces
         neither threads nor processes gain much (on two cores, the ``delvor-threads`` and
         ``delvor-processes`` rows of ``benchmarks/bench_cad.py``: 0.7 to 1.07 and 0.8 to 1.24 times the

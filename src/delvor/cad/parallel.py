@@ -29,7 +29,8 @@ from typing import Any
 
 import numpy as np
 
-from .. import errors
+from .. import _split, errors
+from .._sweeps import usable_cpus
 from ..errors import (
     CADError,
     DuplicateNodes,
@@ -58,6 +59,11 @@ __all__ = [
 _TASK_OVERHEAD = 400.0
 # the face tasks of one model go out in about this many batches (the largest faces alone, first)
 _BATCHES = 64
+# without an executor, faces of this many expected nodes (:func:`_work`) or more are meshed on threads side by
+# side, before the others; from the second figure on (where delvor.triangulate refines a domain in pieces on
+# several threads by itself) a face is meshed alone
+_SIDE_MIN_COST = 1200.0
+_SIDE_MAX_COST = float(_split.MIN_NODES)
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -260,9 +266,13 @@ def _run_tasks(tasks: list[FaceTask], executor, advance: Callable[[int], None]) 
     """:func:`run_faces` without the copies: each task meshed (here, or through ``executor``), the results
     in task order, ``advance(n)`` called as ``n`` more faces finish."""
     if executor is None:
-        for task in tasks:
-            out = _meshed_here(task)
-            advance(1)
+        early = _side_by_side(tasks, advance)
+        for k, task in enumerate(tasks):
+            if k in early:
+                out = early.pop(k)
+            else:
+                out = _meshed_here(task)
+                advance(1)
             yield out
         return
 
@@ -306,6 +316,46 @@ def _run_tasks(tasks: list[FaceTask], executor, advance: Callable[[int], None]) 
     finally:
         for fut in futures:
             fut.cancel()
+
+
+def _work(task: FaceTask) -> float:
+    """A face's expected node count for :func:`_side_by_side`: its cost (boundary nodes and an equilateral
+    mesh at the face's size), or four nodes per boundary node when more (a finely sampled boundary grades
+    the interior down with it: 8,000 nodes for 1,875 boundary nodes on the router spindle mount's largest
+    face, estimated at 2,079 by its size)."""
+    return max(task.cost, 4.0 * sum(len(lp) for lp in task.loops))
+
+
+def _side_by_side(tasks: list[FaceTask], advance: Callable[[int], None]) -> dict[int, tuple]:
+    """Mesh the larger faces of ``tasks`` on threads, side by side, before the others: ``{task: result}``.
+
+    A face of ``_SIDE_MIN_COST`` expected nodes or more spends nearly all its time in kernels, which release
+    the GIL, so such faces run well on threads side by side while this thread waits (no other Python
+    meanwhile: with the glue of small faces in between, threads gain little). One thread per usable CPU, or
+    the kernel options' ``threads``; the largest faces first. Each face's mesh is the one it gets alone (a
+    face's mesh does not depend on what runs beside it), so the results are a serial run's, bit for bit.
+    A result's ``info["task_time"]`` is the face's share of the time the faces took together."""
+    threads = int(tasks[0].kernel_options.get("threads") or 0) if tasks else 0
+    n_threads = threads if threads > 0 else usable_cpus()
+    work = [_work(t) for t in tasks]
+    big = [k for k in range(len(tasks)) if _SIDE_MIN_COST <= work[k] < _SIDE_MAX_COST]
+    if n_threads < 2 or len(big) < 2:
+        return {}
+    big.sort(key=lambda k: -work[k])
+    out: dict[int, tuple] = {}
+    t0 = time.perf_counter()
+    with cf.ThreadPoolExecutor(min(n_threads, len(big))) as pool:
+        futures = {pool.submit(_meshed_here, tasks[k]): k for k in big}
+        for fut in cf.as_completed(futures):
+            out[futures[fut]] = fut.result()
+            advance(1)
+    wall = time.perf_counter() - t0
+    meshes = [m for m, _ in out.values() if m is not None]
+    own = sum(float(m.info.get("task_time", 0.0)) for m in meshes)
+    for m in meshes:
+        m.info["task_time"] = wall * float(m.info.get("task_time", 0.0)) / own if own > 0 else 0.0
+        m.info["side_by_side"] = True
+    return out
 
 
 def _batches(tasks: list[FaceTask]) -> list[list[int]]:
