@@ -527,7 +527,7 @@ def mesh(
                 if len(m.node_size) == m.n_points
                 else np.full(len(interior), h_face)
             )
-            l2g = np.concatenate([ids, new_ids]).astype(np.int64)
+            l2g = np.concatenate([ids, new_ids]).astype(np.int64, copy=False)
             tris.append(l2g[m.triangles])
             tri_face.append(np.full(m.n_triangles, f, dtype=np.int64))
             face_meshes[f] = m
@@ -573,7 +573,7 @@ def mesh(
     skipped.sort(key=lambda s: s.face_id)
     return SurfaceMesh(
         points=points,
-        triangles=triangles.astype(np.int64),
+        triangles=triangles.astype(np.int64, copy=False),
         face_ids=face_ids,
         edges=edges,
         edge_ids=edge_ids,
