@@ -7,8 +7,9 @@ machine, ``dask.distributed.Client.get_executor()`` on a cluster, or None for a 
   sampled once in the calling process; each face then goes out as a :class:`FaceTask` of plain data (its
   loops in its own plane frame, the sizes at its boundary nodes, its size-field parameters, the kernel
   options), never an OCP shape. A worker builds the face's size field, runs :func:`delvor.triangulate` and
-  returns the arrays of the :class:`delvor.Mesh2D`. The serial run calls the same function in process, so
-  the meshes are the same bit for bit. The results come back in the order of the tasks, whatever order the
+  returns the arrays of the :class:`delvor.Mesh2D`. The serial run calls the same function in process (the
+  larger faces on threads side by side first), so the meshes are the same bit for bit; a face that is a
+  translated copy of another gets that face's mesh, moved (:mod:`delvor.cad.copies`), either way. The results come back in the order of the tasks, whatever order the
   workers finish in; a :class:`delvor.MeshError` raised in a worker comes back as the same subclass with
   the same message (which names the face).
 - :func:`mesh_many` meshes many variants of a model: each task builds the CAD object from its parameters,
@@ -205,9 +206,10 @@ def run_faces(
 
     With ``copies``, a face that is a translated copy of an earlier one (:func:`delvor.cad.copies.find_copies`)
     gets that face's mesh, moved (or is meshed on its own, in this process, when the move fails its check or
-    the earlier face failed). The other faces are meshed serially when ``executor`` is None (each face when
-    its result is asked for); with an executor every one is submitted at once, in batches, largest faces
-    first; the results are still yielded in task order. Closing the generator early (the caller raising on a
+    the earlier face failed). When ``executor`` is None the other faces are meshed in this process: the
+    larger ones first, on threads side by side (:func:`_side_by_side`), then each face when its result is
+    asked for; with an executor every one is submitted at once, in batches, largest faces first; the results
+    are still yielded in task order. Closing the generator early (the caller raising on a
     face's error) cancels the batches not yet started. ``progress(done, total)`` is called in this thread:
     once at the start with ``done`` faces already accounted for, then as faces finish.
     """
@@ -344,11 +346,14 @@ def _side_by_side(tasks: list[FaceTask], advance: Callable[[int], None]) -> dict
     big.sort(key=lambda k: -work[k])
     out: dict[int, tuple] = {}
     t0 = time.perf_counter()
-    with cf.ThreadPoolExecutor(min(n_threads, len(big))) as pool:
+    pool = cf.ThreadPoolExecutor(min(n_threads, len(big)))
+    try:
         futures = {pool.submit(_meshed_here, tasks[k]): k for k in big}
         for fut in cf.as_completed(futures):
             out[futures[fut]] = fut.result()
             advance(1)
+    finally:  # an interrupt or an unexpected error: the faces not started are not meshed
+        pool.shutdown(wait=True, cancel_futures=True)
     wall = time.perf_counter() - t0
     meshes = [m for m, _ in out.values() if m is not None]
     own = sum(float(m.info.get("task_time", 0.0)) for m in meshes)
