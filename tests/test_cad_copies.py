@@ -170,3 +170,23 @@ def test_the_command_reports_the_copies_and_can_mesh_every_face_alone(tmp_path, 
     a, b = delvor.read(with_copies), delvor.read(alone)
     assert len(a.points) > 1000 and len(b.points) > 1000
     assert abs(len(a.triangles) - len(b.triangles)) < 0.02 * len(b.triangles)
+
+
+def test_faces_side_by_side_give_each_its_own_mesh_and_an_unexpected_error_stops_them():
+    from dataclasses import replace
+
+    from delvor.cad import parallel
+
+    shift = np.array([10.0, 0.0])
+    # three faces costed as large (so they go side by side) and no copies (each its own size)
+    tasks = [replace(task(k, [OUTER + k * shift, HOLE + k * shift], h=0.5 + 0.01 * k), cost=5000.0) for k in range(3)]
+    side = list(run_faces(tasks))
+    alone = [Mesh2D(**mesh_face_task(t)) for t in tasks]
+    for (m, exc), ref in zip(side, alone):
+        assert exc is None and np.array_equal(m.points, ref.points) and np.array_equal(m.triangles, ref.triangles)
+    if parallel.usable_cpus() >= 2:
+        assert all(m.info.get("side_by_side") for m, _ in side)
+    # an option triangulate does not take: a TypeError, not a MeshError, comes out of the worker and stops
+    bad = [replace(t, kernel_options={"no_such_option": 1}) for t in tasks]
+    with pytest.raises(TypeError, match="no_such_option"):
+        list(run_faces(bad))
