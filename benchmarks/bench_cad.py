@@ -506,8 +506,8 @@ def report(args, argv, meshers, rows) -> str:
         "`delvor.precompile.compile_kernels`). Gmsh: `generate(2)` alone, Frontal-Delaunay, one thread, "
         "`Mesh.MeshSizeMin = Max = size`, only the surfaces of type `Plane` visible with `Mesh.MeshOnlyVisible`",
         "- `delvor` uses the defaults (curvature 15°, local feature size, grading 1.25 from short edges); "
-        "`delvor-alone` passes `copies=False` (every face meshed on its own; by default a face that is a translated "
-        "copy of another in its plane frame gets that face's mesh, moved); "
+        "`delvor-alone` passes `copies=False` (every face meshed on its own; by default a face that is a "
+        "translated copy of another in its plane frame gets that face's mesh, moved); "
         "`delvor-uniform` passes `feature=0, curvature=None`; `delvor-threads` and `delvor-processes` are the "
         "defaults with `executor=` a `ThreadPoolExecutor` / `ProcessPoolExecutor` (spawn) of one worker per "
         "usable CPU, made before the first call and kept for the timed ones (the processes start in the first "

@@ -21,7 +21,8 @@ def task(index, loops, h=1.0, sizes=None, **kernel_options):
     n = sum(len(lp) for lp in loops)
     return FaceTask(
         index=index, loops=loops, boundary_size=np.full(n, 0.5 * h) if sizes is None else np.asarray(sizes),
-        h_face=h, alpha=np.log(1.25), h_min=h / 20, kernel_options=dict(kernel_options), where=(0.0, 0.0, 0.0),
+        h_face=h, alpha=np.log(1.25), h_min=h / 20, kernel_options=dict(kernel_options),
+        where=(0.0, 0.0, 0.0),
     )
 
 
@@ -73,9 +74,9 @@ def test_a_move_that_would_spoil_a_triangle_is_refused():
     # flips it, and the copy is refused
     pts = np.array([[0, 0], [2, 0], [2, 2], [0, 2], [1.0, 1e-12]])
     tri = np.array([[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]])
-    src_mesh = Mesh2D(points=pts, triangles=tri, neighbors=-np.ones_like(tri), boundary=np.array([[0, 1], [1, 2],
-                      [2, 3], [3, 0]]), boundary_loop=np.zeros(4, dtype=np.int64), n_boundary_nodes=4,
-                      node_size=np.ones(5))
+    src_mesh = Mesh2D(points=pts, triangles=tri, neighbors=-np.ones_like(tri),
+                      boundary=np.array([[0, 1], [1, 2], [2, 3], [3, 0]]),
+                      boundary_loop=np.zeros(4, dtype=np.int64), n_boundary_nodes=4, node_size=np.ones(5))
     a = task(0, [pts[:4]])
     moved = pts[:4] + [5.0, 0.0]
     moved[1, 1] += 3e-11  # within the tolerance (5e-11 here): the thin triangle's base tilts over its apex
@@ -179,11 +180,13 @@ def test_faces_side_by_side_give_each_its_own_mesh_and_an_unexpected_error_stops
 
     shift = np.array([10.0, 0.0])
     # three faces costed as large (so they go side by side) and no copies (each its own size)
-    tasks = [replace(task(k, [OUTER + k * shift, HOLE + k * shift], h=0.5 + 0.01 * k), cost=5000.0) for k in range(3)]
+    tasks = [replace(task(k, [OUTER + k * shift, HOLE + k * shift], h=0.5 + 0.01 * k), cost=5000.0)
+             for k in range(3)]
     side = list(run_faces(tasks))
     alone = [Mesh2D(**mesh_face_task(t)) for t in tasks]
     for (m, exc), ref in zip(side, alone):
-        assert exc is None and np.array_equal(m.points, ref.points) and np.array_equal(m.triangles, ref.triangles)
+        assert exc is None
+        assert np.array_equal(m.points, ref.points) and np.array_equal(m.triangles, ref.triangles)
     if parallel.usable_cpus() >= 2:
         assert all(m.info.get("side_by_side") for m, _ in side)
     # an option triangulate does not take: a TypeError, not a MeshError, comes out of the worker and stops

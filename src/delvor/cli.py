@@ -301,7 +301,8 @@ def _surface_rows(sm) -> list[tuple[str, str]]:
     rows = [("CAD faces meshed", f"{len(sm.face_id_list)}")]
     copied = (sm.info or {}).get("copied_faces") or {}
     if copied:
-        rows[0] = ("CAD faces meshed", f"{len(sm.face_id_list)} ({len(copied)} of them copies of another, moved)")
+        n = len(sm.face_id_list)
+        rows[0] = ("CAD faces meshed", f"{n} ({len(copied)} of them copies of another, moved)")
     if sm.skipped_faces:
         kinds: dict[str, int] = {}
         for s in sm.skipped_faces:

@@ -9,9 +9,10 @@ machine, ``dask.distributed.Client.get_executor()`` on a cluster, or None for a 
   options), never an OCP shape. A worker builds the face's size field, runs :func:`delvor.triangulate` and
   returns the arrays of the :class:`delvor.Mesh2D`. The serial run calls the same function in process (the
   larger faces on threads side by side first), so the meshes are the same bit for bit; a face that is a
-  translated copy of another gets that face's mesh, moved (:mod:`delvor.cad.copies`), either way. The results come back in the order of the tasks, whatever order the
-  workers finish in; a :class:`delvor.MeshError` raised in a worker comes back as the same subclass with
-  the same message (which names the face).
+  translated copy of another gets that face's mesh, moved (:mod:`delvor.cad.copies`), either way. The
+  results come back in the order of the tasks, whatever order the workers finish in; a
+  :class:`delvor.MeshError` raised in a worker comes back as the same subclass with the same message (which
+  names the face).
 - :func:`mesh_many` meshes many variants of a model: each task builds the CAD object from its parameters,
   meshes it and writes or returns the result on the worker, so shapes never cross processes.
 """
@@ -204,14 +205,14 @@ def run_faces(
     """Mesh the faces of ``tasks``; yield ``(Mesh2D, None)`` or ``(None, MeshError)`` for each task, in the
     order of ``tasks``.
 
-    With ``copies``, a face that is a translated copy of an earlier one (:func:`delvor.cad.copies.find_copies`)
-    gets that face's mesh, moved (or is meshed on its own, in this process, when the move fails its check or
-    the earlier face failed). When ``executor`` is None the other faces are meshed in this process: the
-    larger ones first, on threads side by side (:func:`_side_by_side`), then each face when its result is
-    asked for; with an executor every one is submitted at once, in batches, largest faces first; the results
-    are still yielded in task order. Closing the generator early (the caller raising on a
-    face's error) cancels the batches not yet started. ``progress(done, total)`` is called in this thread:
-    once at the start with ``done`` faces already accounted for, then as faces finish.
+    With ``copies``, a face that is a translated copy of an earlier one
+    (:func:`delvor.cad.copies.find_copies`) gets that face's mesh, moved (or is meshed on its own, in this
+    process, when the move fails its check or the earlier face failed). When ``executor`` is None the other
+    faces are meshed in this process: the larger ones first, on threads side by side (:func:`_side_by_side`),
+    then each face when its result is asked for; with an executor every one is submitted at once, in batches,
+    largest faces first; the results are still yielded in task order. Closing the generator early (the caller
+    raising on a face's error) cancels the batches not yet started. ``progress(done, total)`` is called in
+    this thread: once at the start with ``done`` faces already accounted for, then as faces finish.
     """
     from .copies import doubled_areas, find_copies, translated
 
