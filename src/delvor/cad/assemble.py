@@ -489,7 +489,7 @@ def mesh(
         tasks.append(_face_task(f, fl.frame, kept, points_so_far, h_face, opts, kopts, abs(areas).max()))
         plan.append((f, kept, xy, h_face))
 
-    tris, tri_face = [], []
+    meshed: list[tuple] = []  # (face, its Mesh2D, its boundary node count, its size), in face order
     face_meshes, face_nodes, frames = {}, {}, {}
     copied: dict[int, int] = {}
     n_skipped = sum(isinstance(p, SkippedFace) for p in plan)
@@ -515,26 +515,17 @@ def mesh(
                         )
                         continue
                 raise exc
-            fl = loops[f]
-            ids = np.concatenate(kept)
-            nb = len(ids)
-            interior = fl.frame.to_3d(m.points[nb:])
-            new_ids = np.arange(n_next, n_next + len(interior))
-            n_next += len(interior)
-            pts.append(interior)
-            hs.append(
-                np.asarray(m.node_size[nb:], dtype=np.float64)
-                if len(m.node_size) == m.n_points
-                else np.full(len(interior), h_face)
-            )
-            l2g = np.concatenate([ids, new_ids]).astype(np.int64, copy=False)
-            tris.append(l2g[m.triangles])
-            tri_face.append(np.full(m.n_triangles, f, dtype=np.int64))
+            nb = sum(len(r) for r in kept)
+            l2g = np.empty(m.n_points, dtype=np.int64)  # the face's nodes: its boundary's, then new ones
+            np.concatenate(kept, out=l2g[:nb])
+            l2g[nb:] = np.arange(n_next, n_next + m.n_points - nb)
+            n_next += m.n_points - nb
+            meshed.append((f, m, nb, h_face))
             face_meshes[f] = m
             face_nodes[f] = l2g
             if "copy_of" in m.info:
                 copied[f] = int(m.info["copy_of"])
-            frames[f] = fl.frame
+            frames[f] = loops[f].frame
     finally:
         results.close()
     kernel_time = sum(float(m.info.get("task_time", 0.0)) for m in face_meshes.values())
@@ -543,9 +534,27 @@ def mesh(
     if not face_meshes:
         raise NoPlanarFaces("every planar face is degenerate at this size (nothing was meshed)")
 
-    points = np.concatenate(pts)
-    triangles = np.concatenate(tris) if tris else np.empty((0, 3), dtype=np.int64)
-    face_ids = np.concatenate(tri_face) if tri_face else np.empty(0, dtype=np.int64)
+    # the whole mesh's arrays, each filled in place, face after face (the boundary nodes first)
+    n_base = len(points_so_far)
+    points = np.empty((n_next, 3))
+    points[:n_base] = points_so_far
+    node_size = np.empty(n_next)
+    np.concatenate(hs, out=node_size[:n_base])
+    n_tri = sum(m.n_triangles for _, m, _, _ in meshed)
+    triangles = np.empty((n_tri, 3), dtype=np.int64)
+    face_ids = np.empty(n_tri, dtype=np.int64)
+    t = 0
+    for f, m, nb, h_face in meshed:
+        l2g = face_nodes[f]
+        a, b = (int(l2g[nb]), int(l2g[-1]) + 1) if m.n_points > nb else (0, 0)
+        frames[f].to_3d(m.points[nb:], out=points[a:b])
+        if len(m.node_size) == m.n_points:
+            node_size[a:b] = m.node_size[nb:]
+        else:
+            node_size[a:b] = h_face
+        np.take(l2g, m.triangles, out=triangles[t : t + m.n_triangles])
+        face_ids[t : t + m.n_triangles] = f
+        t += m.n_triangles
     edges, edge_ids = _flat_segments(nodes_flat, start, seg_ids)
     timings["total"] = time.perf_counter() - t_start
     info = dict(
@@ -573,11 +582,11 @@ def mesh(
     skipped.sort(key=lambda s: s.face_id)
     return SurfaceMesh(
         points=points,
-        triangles=triangles.astype(np.int64, copy=False),
+        triangles=triangles,
         face_ids=face_ids,
         edges=edges,
         edge_ids=edge_ids,
-        node_size=np.concatenate(hs),
+        node_size=node_size,
         faces=_wrapped(dict(enumerate(maps.faces)), lib),
         cad_edges=_wrapped({e: maps.edges[e] for e in used_edges}, lib),
         skipped_faces=tuple(skipped),

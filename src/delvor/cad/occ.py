@@ -309,9 +309,18 @@ class FaceFrame:
         out[..., 1] = d @ self.y_dir
         return out
 
-    def to_3d(self, q: np.ndarray) -> np.ndarray:
+    def to_3d(self, q: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """``origin + x x_dir + y y_dir`` for the rows ``(x, y)`` of ``q``, written into ``out`` (n, 3) when
+        given (a coordinate at a time, the same operations in the same order)."""
         q = np.asarray(q, dtype=np.float64)
-        return self.origin + q[..., :1] * self.x_dir + q[..., 1:2] * self.y_dir
+        if out is None:
+            return self.origin + q[..., :1] * self.x_dir + q[..., 1:2] * self.y_dir
+        for c in range(3):
+            col = out[:, c]
+            np.multiply(q[:, 0], self.x_dir[c], out=col)
+            col += self.origin[c]
+            col += q[:, 1] * self.y_dir[c]
+        return out
 
     def as_tuple(self) -> tuple:
         return (self.origin, self.x_dir, self.y_dir, self.normal)
