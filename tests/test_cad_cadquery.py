@@ -167,3 +167,24 @@ def test_errors_are_mesh_errors():
         cq.Workplane().sphere(4).delvorMesh(1.0)
     with pytest.raises(delvor.InvalidInput):
         cq.Workplane().delvorMesh(1.0)  # an empty stack
+
+
+def test_a_row_of_identical_pockets_meshes_once_and_is_copied():
+    """A CadQuery block with a 4 x 2 array of equal pockets (rarray): the pockets' floors and walls are
+    translated copies of the first one's, each gets its mesh moved onto its own boundary nodes, and the
+    whole is watertight and the same with every face meshed on its own, up to the copies' interiors."""
+    part = (
+        cq.Workplane("XY").box(60, 30, 8).faces(">Z").workplane().rarray(14, 12, 4, 2).rect(8, 6).cutBlind(-3)
+    )
+    sm = delvor.mesh(part, 0.8)
+    alone = delvor.mesh(part, 0.8, copies=False)
+    copied = sm.info["copied_faces"]
+    assert len(copied) >= 7 * 5 and alone.info["copied_faces"] == {}  # 7 of 8 floors and their 4 walls
+    conforming(sm, watertight=True)
+    assert abs(sm.volume() - alone.volume()) < 1e-9 * alone.volume()
+    for f, s in copied.items():
+        mf, ms = sm.face_meshes[f], sm.face_meshes[s]
+        nb = mf.n_boundary_nodes
+        assert np.array_equal(mf.triangles, ms.triangles)
+        assert np.array_equal(mf.points[:nb], alone.face_meshes[f].points[:nb])
+    assert sm.quality().min_angle >= 30.0 - 1e-9
