@@ -272,10 +272,12 @@ def mesh(
         here; each face goes out as plain arrays (never an OCP shape) and the result is the serial one, bit
         for bit. A face's error comes back as the same :class:`delvor.MeshError` subclass, naming the face.
         None (default): the larger faces (from about 1,200 expected nodes to the 60,000 from which a face
-        is refined in pieces on several threads by itself) on threads side by side, one per usable CPU
-        (``threads=1`` in the kernel options: none), while this thread waits, then the others one after
-        the other; the mesh is the same either way (``face_meshes[f].info["side_by_side"]`` says which
-        went side by side). The kernels release the GIL, but a face is some thirty
+        is refined in pieces on several threads by itself) on threads side by side, one per usable CPU,
+        while this thread waits, then the others one after the other; each face gets the mesh it gets
+        alone (``face_meshes[f].info["side_by_side"]`` says which went side by side). ``threads=1`` in the
+        kernel options meshes one face after the other (and, as in :func:`delvor.triangulate`, refines a
+        face of 60,000 expected nodes or more in one piece: another mesh of that face). The kernels
+        release the GIL, but a face is some thirty
         kernel calls with Python between them, each taking the GIL back: on parts of many small faces
         neither threads nor processes gain much (on two cores, the ``delvor-threads`` and
         ``delvor-processes`` rows of ``benchmarks/bench_cad.py``: 0.7 to 1.07 and 0.8 to 1.24 times the
