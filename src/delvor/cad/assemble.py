@@ -493,7 +493,6 @@ def mesh(
 
     meshed: list[tuple] = []  # (face, its Mesh2D, its boundary node count, its size), in face order
     face_meshes, face_nodes, frames = {}, {}, {}
-    copied: dict[int, int] = {}
     n_skipped = sum(isinstance(p, SkippedFace) for p in plan)
     results = run_faces(tasks, executor, progress, total=len(planar), done=n_skipped, copies=bool(copies))
     try:
@@ -525,8 +524,6 @@ def mesh(
             meshed.append((f, m, nb, h_face))
             face_meshes[f] = m
             face_nodes[f] = l2g
-            if "copy_of" in m.info:
-                copied[f] = int(m.info["copy_of"])
             frames[f] = loops[f].frame
     finally:
         results.close()
@@ -579,7 +576,7 @@ def mesh(
         edge_faces={e: list(maps.edge_faces[e]) for e in geoms},
         timings=timings,
         executor=None if executor is None else type(executor).__name__,
-        copied_faces=copied,
+        copied_faces={f: int(m.info["copy_of"]) for f, m in face_meshes.items() if "copy_of" in m.info},
     )
     skipped.sort(key=lambda s: s.face_id)
     return SurfaceMesh(
