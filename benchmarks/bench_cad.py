@@ -572,8 +572,8 @@ def report(args, argv, meshers, rows) -> str:
         "Of the median call, in ms, from `SurfaceMesh.info[\"timings\"]`: topology = `topology` + `loops` (input "
         "conversion, shape maps, face wires); edges = `edge_geometry` + `edge_sizing` + `edge_sampling`; faces = "
         "`faces`, of which kernel = `kernel` (the calls of `mesh_face`: the face's size field and "
-        "`delvor.triangulate`; the larger faces, meshed side by side on threads, each count their share of "
-        "that phase's wall time); assembly = the wall time minus every step (concatenation, `info`, the "
+        "`delvor.triangulate`; a larger face meshed on a thread beside counts the time the calling thread "
+        "waited for it); assembly = the wall time minus every step (concatenation, `info`, the "
         "`SurfaceMesh` and its wrapped faces). Python glue = wall − kernel, its share of the wall time is the "
         "last column (the issue's target is under 25 %).",
         "",

@@ -179,7 +179,7 @@ def test_faces_side_by_side_give_each_its_own_mesh_and_an_unexpected_error_stops
     from delvor.cad import parallel
 
     shift = np.array([10.0, 0.0])
-    # three faces costed as large (so they go side by side) and no copies (each its own size)
+    # three faces costed as large (so they may go beside) and no copies (each its own size)
     tasks = [replace(task(k, [OUTER + k * shift, HOLE + k * shift], h=0.5 + 0.01 * k), cost=5000.0)
              for k in range(3)]
     side = list(run_faces(tasks))
@@ -187,9 +187,39 @@ def test_faces_side_by_side_give_each_its_own_mesh_and_an_unexpected_error_stops
     for (m, exc), ref in zip(side, alone):
         assert exc is None
         assert np.array_equal(m.points, ref.points) and np.array_equal(m.triangles, ref.triangles)
-    if parallel.usable_cpus() >= 2:
-        assert all(m.info.get("side_by_side") for m, _ in side)
+    if parallel.usable_cpus() >= 2:  # the thread beside takes the first of them (equal costs: task order)
+        assert side[0][0].info.get("side_by_side")
     # an option triangulate does not take: a TypeError, not a MeshError, comes out of the worker and stops
     bad = [replace(t, kernel_options={"no_such_option": 1}) for t in tasks]
     with pytest.raises(TypeError, match="no_such_option"):
         list(run_faces(bad))
+
+
+def test_larger_faces_beside_smaller_ones_here_each_in_its_place_with_its_error():
+    from dataclasses import replace
+
+    from delvor import InvalidFace
+    from delvor.cad import parallel
+
+    shift = np.array([10.0, 0.0])
+    # small and large faces mixed (costs say which), each its own size; face 3 crosses itself
+    tasks = [task(k, [OUTER + k * shift, HOLE + k * shift], h=0.5 + 0.01 * k) for k in range(6)]
+    bow = np.array([[0, 0], [4, 4], [4, 0], [0, 4]], dtype=np.float64) + 3 * shift
+    tasks[3] = task(3, [bow])
+    tasks = [replace(t, cost=5000.0 if k in (1, 3, 4) else 10.0) for k, t in enumerate(tasks)]
+    done = []
+    out = list(parallel.run_faces(tasks, progress=lambda d, t: done.append(d), copies=False))
+    assert done == list(range(7))
+    for k, (m, exc) in enumerate(out):
+        if k == 3:
+            assert m is None and isinstance(exc, InvalidFace) and "face 3" in str(exc)
+            continue
+        ref = Mesh2D(**mesh_face_task(tasks[k]))
+        assert exc is None
+        assert np.array_equal(m.points, ref.points) and np.array_equal(m.triangles, ref.triangles)
+        assert not (tasks[k].cost < parallel._SIDE_MIN_COST and m.info.get("side_by_side"))
+    if parallel.usable_cpus() >= 2:  # the first of the larger ones (equal costs: task order) goes beside
+        assert out[1][0].info.get("side_by_side")
+    # one thread: every face here, none beside
+    serial = list(parallel.run_faces([replace(t, kernel_options={"threads": 1}) for t in tasks], copies=False))
+    assert not any(m is not None and m.info.get("side_by_side") for m, _ in serial)

@@ -216,10 +216,11 @@ def test_dask_cluster_mesh_many(dask_executor):
     check_results(delvor.mesh_many(plate, VARIANTS, 2.0, executor=dask_executor))
 
 
-def test_larger_faces_go_side_by_side_and_give_the_serial_mesh(part):
-    """Without an executor the larger faces are meshed on threads side by side (one per usable CPU) before
-    the others; ``threads=1`` meshes one face after the other: the same mesh, bit for bit, the same
-    progress count, and each face's share of the time adds up to no more than the faces' wall time."""
+def test_larger_faces_go_beside_and_give_the_serial_mesh(part):
+    """Without an executor the larger faces are meshed on a thread beside the calling one, which meshes the
+    others meanwhile; ``threads=1`` meshes one face after the other: the same mesh, bit for bit, the same
+    progress count, and the time the calling thread spent on the faces adds up to no more than their wall
+    time."""
     from delvor.cad import parallel
     from delvor.precompile import usable_cpus
 
@@ -228,11 +229,11 @@ def test_larger_faces_go_side_by_side_and_give_the_serial_mesh(part):
     alone = delvor.mesh(part, 0.35, threads=1)
     assert_same(sm, alone)
     side = {f for f, m in sm.face_meshes.items() if m.info.get("side_by_side")}
-    largest = sorted(sm.face_meshes, key=lambda f: -sm.face_meshes[f].n_points)[:2]
-    assert sm.face_meshes[largest[1]].n_points > 2 * parallel._SIDE_MIN_COST  # both go side by side
+    largest = max(sm.face_meshes, key=lambda f: sm.face_meshes[f].n_points)
+    assert sm.face_meshes[largest].n_points > 2 * parallel._SIDE_MIN_COST
     assert not any(m.info.get("side_by_side") for m in alone.face_meshes.values())
-    if usable_cpus() >= 2:
-        assert set(largest) <= side and all(sm.face_meshes[f].n_points > 200 for f in side)
+    if usable_cpus() >= 2:  # the largest goes first to the thread beside; no small face goes there
+        assert largest in side and all(sm.face_meshes[f].n_points > 200 for f in side)
     assert calls[0] == 0 and calls[-1] == n_planar(part) and calls == sorted(calls)
     timings = sm.info["timings"]
     assert 0 < timings["kernel"] <= timings["faces"] * 1.001

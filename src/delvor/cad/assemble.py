@@ -262,7 +262,7 @@ def mesh(
         What to do with an edge shared by more than two faces.
     min_angle, smooth, max_points, **kernel_options
         Passed to :func:`delvor.triangulate` for every face (``threads`` too, which also bounds the threads
-        of the faces meshed side by side, below). ``max_points`` (default the kernel's) also
+        that mesh the larger faces, below). ``max_points`` (default the kernel's) also
         bounds the whole model: when the planar faces' areas at their target sizes would need more nodes
         than that (``2 A / (sqrt(3) h^2)`` summed over the faces), :class:`delvor.TooManyPoints` is raised
         before any edge is sampled.
@@ -272,9 +272,10 @@ def mesh(
         here; each face goes out as plain arrays (never an OCP shape) and the result is the serial one, bit
         for bit. A face's error comes back as the same :class:`delvor.MeshError` subclass, naming the face.
         None (default): the larger faces (from about 1,200 expected nodes to the 60,000 from which a face
-        is refined in pieces on several threads by itself) on threads side by side, one per usable CPU,
-        while this thread waits, then the others one after the other; each face gets the mesh it gets
-        alone (``face_meshes[f].info["side_by_side"]`` says which went side by side). ``threads=1`` in the
+        is refined in pieces on several threads by itself) go, largest first, to threads beside this one
+        (one fewer than the usable CPUs), while this thread meshes the others, and a larger face no thread
+        has started when nothing else is left; each face gets the mesh it gets alone
+        (``face_meshes[f].info["side_by_side"]`` says which were meshed beside). ``threads=1`` in the
         kernel options meshes one face after the other (and, as in :func:`delvor.triangulate`, refines a
         face of 60,000 expected nodes or more in one piece: another mesh of that face). The kernels
         release the GIL, but a face is some thirty

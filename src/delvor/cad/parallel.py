@@ -8,7 +8,7 @@ machine, ``dask.distributed.Client.get_executor()`` on a cluster, or None for a 
   loops in its own plane frame, the sizes at its boundary nodes, its size-field parameters, the kernel
   options), never an OCP shape. A worker builds the face's size field, runs :func:`delvor.triangulate` and
   returns the arrays of the :class:`delvor.Mesh2D`. The serial run calls the same function in process (the
-  larger faces on threads side by side first), so the meshes are the same bit for bit; a face that is a
+  larger faces on a thread beside the calling one), so the meshes are the same bit for bit; a face that is a
   translated copy of another gets that face's mesh, moved (:mod:`delvor.cad.copies`), either way. The
   results come back in the order of the tasks, whatever order the workers finish in; a
   :class:`delvor.MeshError` raised in a worker comes back as the same subclass with the same message (which
@@ -61,9 +61,9 @@ __all__ = [
 _TASK_OVERHEAD = 400.0
 # the face tasks of one model go out in about this many batches (the largest faces alone, first)
 _BATCHES = 64
-# without an executor, faces of this many expected nodes (:func:`_work`) or more are meshed on threads side by
-# side, before the others; from the second figure on (where delvor.triangulate refines a domain in pieces on
-# several threads by itself) a face is meshed alone
+# without an executor, faces of this many expected nodes (:func:`_work`) or more may go to threads beside the
+# calling one (:func:`_here_and_beside`); from the second figure on (where delvor.triangulate refines a domain in pieces on
+# several threads by itself) a face is meshed in the calling thread
 _SIDE_MIN_COST = 1200.0
 _SIDE_MAX_COST = float(_split.MIN_NODES)
 
@@ -208,9 +208,9 @@ def run_faces(
     With ``copies``, a face that is a translated copy of an earlier one
     (:func:`delvor.cad.copies.find_copies`) gets that face's mesh, moved (or is meshed on its own, in this
     process, when the move fails its check or the earlier face failed). When ``executor`` is None the other
-    faces are meshed in this process: the larger ones first, on threads side by side (:func:`_side_by_side`),
-    then each face when its result is asked for; with an executor every one is submitted at once, in batches,
-    largest faces first; the results are still yielded in task order. Closing the generator early (the caller
+    faces are meshed in this process, the larger ones on threads beside this one (:func:`_here_and_beside`);
+    with an executor every one is submitted at once, in batches, largest faces first; the results are still
+    yielded in task order. Closing the generator early (the caller
     raising on a face's error) cancels the batches not yet started. ``progress(done, total)`` is called in
     this thread: once at the start with ``done`` faces already accounted for, then as faces finish.
     """
@@ -269,14 +269,7 @@ def _run_tasks(tasks: list[FaceTask], executor, advance: Callable[[int], None]) 
     """:func:`run_faces` without the copies: each task meshed (here, or through ``executor``), the results
     in task order, ``advance(n)`` called as ``n`` more faces finish."""
     if executor is None:
-        early = _side_by_side(tasks, advance)
-        for k, task in enumerate(tasks):
-            if k in early:
-                out = early.pop(k)
-            else:
-                out = _meshed_here(task)
-                advance(1)
-            yield out
+        yield from _here_and_beside(tasks, advance)
         return
 
     batches = _batches(tasks)
@@ -322,45 +315,79 @@ def _run_tasks(tasks: list[FaceTask], executor, advance: Callable[[int], None]) 
 
 
 def _work(task: FaceTask) -> float:
-    """A face's expected node count for :func:`_side_by_side`: its cost (boundary nodes and an equilateral
+    """A face's expected node count for :func:`_here_and_beside`: its cost (boundary nodes and an equilateral
     mesh at the face's size), or four nodes per boundary node when more (a finely sampled boundary grades
     the interior down with it: 8,000 nodes for 1,875 boundary nodes on the router spindle mount's largest
     face, estimated at 2,079 by its size)."""
     return max(task.cost, 4.0 * sum(len(lp) for lp in task.loops))
 
 
-def _side_by_side(tasks: list[FaceTask], advance: Callable[[int], None]) -> dict[int, tuple]:
-    """Mesh the larger faces of ``tasks`` on threads, side by side, before the others: ``{task: result}``.
+def _here_and_beside(tasks: list[FaceTask], advance: Callable[[int], None]) -> Iterator[tuple]:
+    """:func:`_run_tasks` without an executor: the faces meshed in this thread, in task order, the larger
+    ones on threads beside it.
 
     A face of ``_SIDE_MIN_COST`` expected nodes or more spends nearly all its time in kernels, which release
-    the GIL, so such faces run well on threads side by side while this thread waits (no other Python
-    meanwhile: with the glue of small faces in between, threads gain little). One thread per usable CPU, or
-    the kernel options' ``threads``; the largest faces first. Each face's mesh is the one it gets alone (a
-    face's mesh does not depend on what runs beside it), so the results are a serial run's, bit for bit.
-    A result's ``info["task_time"]`` is the face's share of the time the faces took together."""
+    the GIL. Such faces are handed, largest first, to ``n - 1`` threads (``n``: the usable CPUs, or the
+    kernel options' ``threads``); this thread meshes the others and returns each result as it comes (the
+    caller's glue runs meanwhile too). When a larger face's turn comes and a thread beside has it, this
+    thread meshes the smaller faces after it meanwhile; with none left, the larger faces no thread has
+    started (that one first, then the smallest). The threads beside take no small face: the Python
+    between a small face's kernel calls holds the GIL, and two of them would mostly wait for each other.
+    Each face's mesh is the one it gets alone (it does not depend on what runs beside it), so the results
+    are a serial run's, bit for bit. A result's ``info["task_time"]`` is the time this thread spent on the
+    face: meshing it, or waiting for it (``info["side_by_side"]``: it was meshed beside)."""
     threads = int(tasks[0].kernel_options.get("threads") or 0) if tasks else 0
     n_threads = threads if threads > 0 else usable_cpus()
     work = [_work(t) for t in tasks]
     big = [k for k in range(len(tasks)) if _SIDE_MIN_COST <= work[k] < _SIDE_MAX_COST]
-    if n_threads < 2 or len(big) < 2:
-        return {}
-    big.sort(key=lambda k: -work[k])
-    out: dict[int, tuple] = {}
-    t0 = time.perf_counter()
-    pool = cf.ThreadPoolExecutor(min(n_threads, len(big)))
-    try:
-        futures = {pool.submit(_meshed_here, tasks[k]): k for k in big}
-        for fut in cf.as_completed(futures):
-            out[futures[fut]] = fut.result()
+    if n_threads < 2 or not big:
+        for task in tasks:
+            out = _meshed_here(task)
             advance(1)
-    finally:  # an interrupt or an unexpected error: the faces not started are not meshed
+            yield out
+        return
+    big.sort(key=lambda k: -work[k])
+    pool = cf.ThreadPoolExecutor(min(n_threads - 1, len(big)))
+    try:
+        futures = {k: pool.submit(_meshed_here, tasks[k]) for k in big}
+        small = iter([k for k in range(len(tasks)) if k not in futures])  # this thread's own, in task order
+        done: dict[int, tuple] = {}  # results made here ahead of their turn
+        for k, task in enumerate(tasks):
+            if k in done:
+                out = done.pop(k)
+            elif k not in futures:
+                out = _meshed_here(task)
+            else:
+                out = _wait_or_mesh(k, tasks, futures, small, done)
+            advance(1)
+            yield out
+    finally:  # an interrupt, an unexpected error or the caller stopping: the faces not started are not meshed
         pool.shutdown(wait=True, cancel_futures=True)
-    wall = time.perf_counter() - t0
-    meshes = [m for m, _ in out.values() if m is not None]
-    own = sum(float(m.info.get("task_time", 0.0)) for m in meshes)
-    for m in meshes:
-        m.info["task_time"] = wall * float(m.info.get("task_time", 0.0)) / own if own > 0 else 0.0
-        m.info["side_by_side"] = True
+
+
+def _wait_or_mesh(k: int, tasks: list[FaceTask], futures: dict, small: Iterator[int], done: dict) -> tuple:
+    """The result of the larger face ``k`` of :func:`_here_and_beside`: while a thread beside has it, this
+    thread meshes the smaller faces after it (into ``done``); with none left, face ``k`` itself if no
+    thread has started it, then the other larger faces not started, the smallest first; then it waits."""
+    fut = futures.pop(k)
+    while not fut.done():
+        j = next((j for j in small if j > k and j not in done), None)
+        if j is not None:
+            done[j] = _meshed_here(tasks[j])
+            continue
+        if fut.cancel():
+            return _meshed_here(tasks[k])
+        waiting = [j for j in futures if j not in done]
+        j = next((j for j in reversed(waiting) if futures[j].cancel()), None)  # (largest first in the dict)
+        if j is None:
+            break
+        del futures[j]
+        done[j] = _meshed_here(tasks[j])
+    t0 = time.perf_counter()
+    out = fut.result()
+    if out[0] is not None:
+        out[0].info["task_time"] = time.perf_counter() - t0
+        out[0].info["side_by_side"] = True
     return out
 
 
