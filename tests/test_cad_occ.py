@@ -531,6 +531,18 @@ def test_kernel_options_are_passed_on():
         delvor.mesh(shape, 0.05, max_points=200)
 
 
+def test_a_bad_kernel_option_is_the_calls_error_not_a_faces():
+    shape = box(0, 0, 0, 10, 10, 10)
+    for kw, what in (({"threads": "x"}, "threads must be a number"), ({"threads": 0}, r"threads must be in \[1"),
+                     ({"min_angle": 80}, "min_angle"), ({"placement": ["eq4"]}, "placement"),
+                     ({"max_points": 1}, "max_points")):
+        with pytest.raises(delvor.InvalidInput, match=what) as err:
+            delvor.mesh(shape, 2.0, **kw)
+        assert not isinstance(err.value, delvor.InvalidFace) and "face" not in str(err.value)
+    with pytest.raises(TypeError, match="no_such_option"):
+        delvor.mesh(shape, 2.0, no_such_option=1)
+
+
 def test_the_box_bound_on_face_areas_holds_and_a_large_size_needs_no_face_area():
     from delvor.cad import assemble
 

@@ -15,6 +15,7 @@ The pipeline, each step a kernel function (see ``kernel/__init__.py`` for the pa
 from __future__ import annotations
 
 import functools
+import inspect
 import math
 import time
 import types
@@ -178,18 +179,9 @@ def triangulate(
     K = _kernel()
     t_start = time.perf_counter()
     dom = prepare_domain(loops)
-    min_angle = _option(min_angle, "min_angle", 0.0, 34.0)
-    size_ratio = _option(size_ratio, "size_ratio", 0.5, 100.0)
-    rho_min = int(_option(rho_min, "rho_min", 3, 12))
-    if placement not in _PLACEMENTS:
-        raise InvalidInput(f"option placement must be one of {sorted(_PLACEMENTS)}, got {placement!r}")
-    spacing_factor = _option(spacing_factor, "spacing_factor", 0.3, 1.0)
-    shape_spacing_factor = _option(shape_spacing_factor, "shape_spacing_factor", 0.25, 1.0)
-    relaxation = _option(relaxation, "relaxation", 0.0, 2.0)
-    smooth_iterations = int(_option(smooth_iterations, "smooth_iterations", 0, 1000))
-    max_points = int(_option(max_points, "max_points", 3, 2**62))
-    if threads is not None:
-        threads = int(_option(threads, "threads", 1, 1024))
+    (min_angle, size_ratio, rho_min, spacing_factor, shape_spacing_factor, relaxation, smooth_iterations, max_points,
+     threads) = _checked(min_angle, size_ratio, rho_min, placement, spacing_factor, shape_spacing_factor, relaxation,
+                         smooth_iterations, max_points, threads)
     nb = len(dom.points)
     if nb > max_points:
         raise TooManyPoints(f"the boundary alone has {nb} nodes, more than max_points={max_points}")
@@ -271,6 +263,39 @@ def triangulate(
     )
     mesh.info["time"] = time.perf_counter() - t_start
     return mesh
+
+
+def _checked(min_angle, size_ratio, rho_min, placement, spacing_factor, shape_spacing_factor, relaxation,
+             smooth_iterations, max_points, threads) -> tuple:
+    """:func:`triangulate`'s numeric options as numbers, each checked (InvalidInput naming the option)."""
+    min_angle = _option(min_angle, "min_angle", 0.0, 34.0)
+    size_ratio = _option(size_ratio, "size_ratio", 0.5, 100.0)
+    rho_min = int(_option(rho_min, "rho_min", 3, 12))
+    if not isinstance(placement, str) or placement not in _PLACEMENTS:
+        raise InvalidInput(f"option placement must be one of {sorted(_PLACEMENTS)}, got {placement!r}")
+    spacing_factor = _option(spacing_factor, "spacing_factor", 0.3, 1.0)
+    shape_spacing_factor = _option(shape_spacing_factor, "shape_spacing_factor", 0.25, 1.0)
+    relaxation = _option(relaxation, "relaxation", 0.0, 2.0)
+    smooth_iterations = int(_option(smooth_iterations, "smooth_iterations", 0, 1000))
+    max_points = int(_option(max_points, "max_points", 3, 2**62))
+    if threads is not None:
+        threads = int(_option(threads, "threads", 1, 1024))
+    return (min_angle, size_ratio, rho_min, spacing_factor, shape_spacing_factor, relaxation, smooth_iterations,
+            max_points, threads)
+
+
+def check_options(**options) -> None:
+    """Raise what :func:`triangulate` would for these keyword options before meshing anything: TypeError for
+    a name it does not take, :class:`delvor.InvalidInput` (naming the option) for a bad value. For callers
+    that pass the same options to many domains (the faces of a CAD model)."""
+    params = inspect.signature(triangulate).parameters
+    for name in options:
+        if name in ("loops", "size") or name not in params:
+            raise TypeError(f"triangulate() got an unexpected keyword argument {name!r}")
+    value = {name: options.get(name, params[name].default) for name in params if name not in ("loops", "size")}
+    _checked(value["min_angle"], value["size_ratio"], value["rho_min"], value["placement"], value["spacing_factor"],
+             value["shape_spacing_factor"], value["relaxation"], value["smooth_iterations"], value["max_points"],
+             value["threads"])
 
 
 def _scale_exponent(dom) -> int:

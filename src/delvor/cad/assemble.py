@@ -30,7 +30,7 @@ import numpy as np
 
 from ..errors import CADError, InvalidFace, InvalidInput, InvalidSize, NonManifold, NoPlanarFaces, TooManyPoints
 from ..surface import LazyShapes, SkippedFace, SurfaceMesh
-from ..triangulate import MAX_POINTS
+from ..triangulate import MAX_POINTS, check_options
 from . import _sizing, occ
 from .edges import EdgeSampling, SizingOptions, edge_geometry
 from .faces import (
@@ -331,6 +331,11 @@ def mesh(
 
     check_executor(executor)
     check_progress(progress)
+    kopts = dict(kernel_options)
+    for k, v in (("min_angle", min_angle), ("smooth", smooth), ("max_points", max_points)):
+        if v is not None:
+            kopts[k] = v
+    check_options(**kopts)  # a bad option is the call's error, not a face's
     face_h, edge_h = _sizes(sizes, maps)
     smallest = min([float(size)] + list(face_h.values()) + list(edge_h.values())) if _finite(size) else size
     opts = SizingOptions.make(size, min_size, grading, curvature, feature)
@@ -461,10 +466,6 @@ def mesh(
     # -- 5. faces --------------------------------------------------------------------------------------
     t0 = time.perf_counter()
     points_so_far = np.concatenate(pts)
-    kopts = dict(kernel_options)
-    for k, v in (("min_angle", min_angle), ("smooth", smooth), ("max_points", max_points)):
-        if v is not None:
-            kopts[k] = v
     warnings: list[str] = []
     # every planar face in order: a skip, or a task (its face id, its loops of global node ids, its 2D xy)
     plan: list = []

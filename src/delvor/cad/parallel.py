@@ -314,6 +314,17 @@ def _run_tasks(tasks: list[FaceTask], executor, advance: Callable[[int], None]) 
             fut.cancel()
 
 
+def thread_count(kernel_options: dict) -> int:
+    """The threads one model's meshing may use without an executor: the kernel options' ``threads``, or one
+    per usable CPU (one for a value that is not a count: the kernel names it when it meets it)."""
+    threads = kernel_options.get("threads")
+    try:
+        n = int(threads or 0)
+    except (TypeError, ValueError, OverflowError):
+        return 1
+    return n if n > 0 else usable_cpus()
+
+
 def _work(task: FaceTask) -> float:
     """A face's expected node count for :func:`_here_and_beside`: its cost (boundary nodes and an equilateral
     mesh at the face's size), or four nodes per boundary node when more (a finely sampled boundary grades
@@ -336,8 +347,7 @@ def _here_and_beside(tasks: list[FaceTask], advance: Callable[[int], None]) -> I
     Each face's mesh is the one it gets alone (it does not depend on what runs beside it), so the results
     are a serial run's, bit for bit. A result's ``info["task_time"]`` is the time this thread spent on the
     face: meshing it, or waiting for it (``info["side_by_side"]``: it was meshed beside)."""
-    threads = int(tasks[0].kernel_options.get("threads") or 0) if tasks else 0
-    n_threads = threads if threads > 0 else usable_cpus()
+    n_threads = thread_count(tasks[0].kernel_options) if tasks else 1
     work = [_work(t) for t in tasks]
     big = [k for k in range(len(tasks)) if _SIDE_MIN_COST <= work[k] < _SIDE_MAX_COST]
     if n_threads < 2 or not big:
