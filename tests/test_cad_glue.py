@@ -244,3 +244,38 @@ def test_the_feature_distances_by_cells_are_those_of_every_pair(seed):
         cells = np.full(len(p), np.inf)
         cells_search(p, nrm, off, allowed, radius, cells)
         assert np.array_equal(cells, got)
+
+
+def _graded_pieces(seed: int):
+    """Edges of random lengths, grids and sizes (a fine grid each, sizes 0.05 to 2), flat with offsets."""
+    rng = np.random.default_rng(seed)
+    s_all, h_all, off = [], [], [0]
+    for _ in range(12):
+        n = int(rng.integers(2, 400))
+        s = np.sort(rng.uniform(0.0, rng.uniform(0.1, 50.0), n))
+        s[0] = 0.0
+        s = np.unique(s)
+        h = np.exp(rng.uniform(np.log(0.05), np.log(2.0), len(s)))
+        s_all.append(s)
+        h_all.append(h)
+        off.append(off[-1] + len(s))
+    return np.concatenate(s_all), np.concatenate(h_all), np.array(off, dtype=np.int64), s_all, h_all
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_nodes_of_all_edges_at_once_are_place_nodes_of_each(seed):
+    from delvor.cad.edges import place_nodes
+    from delvor.kernel._jit import python_callable
+
+    s, h, off, s_each, h_each = _graded_pieces(seed)
+    n_min = np.array([1, 3] * 6, dtype=np.int64)
+    start, nodes = _sizing.place_pieces(s, h, off, n_min)
+    for k in range(len(s_each)):
+        assert np.array_equal(nodes[start[k] : start[k + 1]], place_nodes(s_each[k], h_each[k], int(n_min[k])))
+    # every half size: the nodes place_nodes gives for h / 2 (to rounding: the walk interpolates on its own)
+    begin, qs, qh = python_callable(_sizing.half_size_sources)(s, h, off)
+    for k in range(len(s_each)):
+        want = place_nodes(s_each[k], h_each[k] / 2)
+        got = qs[begin[k] : begin[k + 1]]
+        assert len(got) == len(want) and np.allclose(got, want, rtol=0, atol=1e-9 * s_each[k][-1])
+        assert np.allclose(qh[begin[k] : begin[k + 1]], np.interp(got, s_each[k], h_each[k]), rtol=1e-12)

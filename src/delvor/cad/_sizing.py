@@ -307,10 +307,18 @@ def half_size_sources(s, h, off):
     start = np.zeros(n_e + 1, dtype=np.int64)
     total = np.empty(n_e)
     count = np.empty(n_e, dtype=np.int64)
+    # the integral's piece over each grid interval (to i), each 2 / h once: the walk below adds the same
+    # pieces in the same order
+    piece = np.empty(s.shape[0])
     for k in range(n_e):
         t = 0.0
-        for i in range(off[k] + 1, off[k + 1]):
-            t += 0.5 * (2.0 / h[i] + 2.0 / h[i - 1]) * (s[i] - s[i - 1])
+        if off[k + 1] > off[k]:
+            g0 = 2.0 / h[off[k]]
+            for i in range(off[k] + 1, off[k + 1]):
+                g1 = 2.0 / h[i]
+                piece[i] = 0.5 * (g1 + g0) * (s[i] - s[i - 1])
+                t += piece[i]
+                g0 = g1
         total[k] = t
         count[k] = max(int(math.ceil(t * (1.0 - 1e-9))), 1)
         start[k + 1] = start[k] + count[k] + 1
@@ -324,13 +332,13 @@ def half_size_sources(s, h, off):
         qs[c], qh[c] = s[a], h[a]
         i = a + 1
         lo = 0.0  # the integral up to grid point i - 1
-        hi = 0.5 * (2.0 / h[a + 1] + 2.0 / h[a]) * (s[a + 1] - s[a])
+        hi = piece[a + 1] if n > 1 else 0.0
         for q in range(1, n):
             target = total[k] * q / n
             while hi < target and i < b - 1:
                 i += 1
                 lo = hi
-                hi = lo + 0.5 * (2.0 / h[i] + 2.0 / h[i - 1]) * (s[i] - s[i - 1])
+                hi = lo + piece[i]
             f = (target - lo) / (hi - lo) if hi > lo else 0.0
             f = min(max(f, 0.0), 1.0)
             qs[c + q] = s[i - 1] + f * (s[i] - s[i - 1])
@@ -377,9 +385,13 @@ def place_pieces(s, h, off, n_min):
         a = off[k]
         cum[a] = 0.0
         run = 0.0
-        for i in range(a + 1, off[k + 1]):
-            run = run + (0.5 * (1.0 / h[i] + 1.0 / h[i - 1])) * (s[i] - s[i - 1])
-            cum[i] = run
+        if off[k + 1] > a:
+            g0 = 1.0 / h[a]  # each 1 / h once
+            for i in range(a + 1, off[k + 1]):
+                g1 = 1.0 / h[i]
+                run = run + (0.5 * (g1 + g0)) * (s[i] - s[i - 1])
+                cum[i] = run
+                g0 = g1
         n = max(n_min[k], max(int(math.ceil(run * (1.0 - 1e-9))), 1))
         start[k + 1] = start[k] + n + 1
     out = np.empty(start[n_e])
