@@ -107,9 +107,14 @@ def _compared(i, j, close, edge, verts):
 @jit(inline="always")
 def _nearer(p, nrm, a, b, d_best):
     """``|b - a|`` if ``b`` is nearer than ``d_best``, within 60 degrees of ``a``'s inward normal and ``a``
-    on ``b``'s inner side; else ``d_best``."""
+    on ``b``'s inner side; else ``d_best``. (A point whose squared distance exceeds ``d_best`` squared by a
+    relative 1e-9 is turned down before the square root: it is farther by far more than the rounding of
+    either, so the comparison of the distances would turn it down too; only where the squares are normal
+    numbers, whose rounding is relative.)"""
     dx = p[b, 0] - p[a, 0]
     dy = p[b, 1] - p[a, 1]
+    if 1e-100 < d_best < 1e100 and dx * dx + dy * dy > d_best * d_best * (1.0 + 1e-9):
+        return d_best
     dist = math.hypot(dx, dy)
     if (
         dist < d_best
