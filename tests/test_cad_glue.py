@@ -279,3 +279,34 @@ def test_the_nodes_of_all_edges_at_once_are_place_nodes_of_each(seed):
         got = qs[begin[k] : begin[k + 1]]
         assert len(got) == len(want) and np.allclose(got, want, rtol=0, atol=1e-9 * s_each[k][-1])
         assert np.allclose(qh[begin[k] : begin[k + 1]], np.interp(got, s_each[k], h_each[k]), rtol=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_finishing_again_after_a_few_limits_is_finishing_afresh(seed):
+    """``refinish`` (only the limited edges graded again, the sizes recomputed where they or their vertices
+    changed) gives the sizes, vertex sizes and moved edges of a whole ``finish``."""
+    rng = np.random.default_rng(seed)
+    opts = SizingOptions.make(2.0)
+    geoms, vertex_of, _, targets = _pipeline(_plate_with_holes(), opts)
+    a, b = EdgeSampling(geoms, targets, opts), EdgeSampling(geoms, targets, opts)
+    a.finish(vertex_of)
+    b.finish(vertex_of)
+    edges = sorted(geoms)
+    vertices_moved = 0
+    for _ in range(4):
+        sizes_at_vertices = dict(a.vertex_size)
+        changed = {int(e) for e in rng.choice(edges, size=3, replace=False)}
+        for e in changed:  # a dip somewhere along the edge, deep enough to reach its vertices at times
+            grid = a.grid[e]
+            at = rng.uniform(0.0, grid[-1])
+            lim = rng.uniform(0.1, 1.0) + 0.05 * np.abs(grid - at)
+            a.limit(e, lim)
+            b.limit(e, lim)
+        before = a.sizes.copy()
+        a.finish(vertex_of)
+        want = a.edges_where(a.sizes < before * (1.0 - 1e-3))
+        got = b.refinish(vertex_of, changed)
+        assert np.array_equal(a.sizes, b.sizes) and a.vertex_size == b.vertex_size
+        assert got == want and want
+        vertices_moved += a.vertex_size != sizes_at_vertices
+    assert vertices_moved  # the edges ending at a vertex whose size changed were recomputed too

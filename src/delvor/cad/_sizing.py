@@ -22,18 +22,28 @@ def grade_edges(s, h, off, alpha, h_min, out):
     """``out[a:b] = grade(s[a:b], maximum(h[a:b], h_min), alpha)`` for every edge ``[a, b)`` of ``off``
     (:func:`delvor.cad.edges.grade`: two running minima of ``h -+ alpha s``)."""
     for k in range(off.shape[0] - 1):
-        a = off[k]
-        b = off[k + 1]
-        run = np.inf
-        for i in range(a, b):
-            run = min(run, max(h[i], h_min) - alpha * s[i])
-            out[i] = run + alpha * s[i]
-        run = np.inf
-        for i in range(b - 1, a - 1, -1):
-            run = min(run, max(h[i], h_min) + alpha * s[i])
-            back = run - alpha * s[i]
-            if back < out[i]:
-                out[i] = back
+        _grade_piece(s, h, off[k], off[k + 1], alpha, h_min, out)
+
+
+@jit
+def grade_edges_at(s, h, off, ks, alpha, h_min, out):
+    """:func:`grade_edges` of the edges ``ks`` only (the others' ``out`` left as it is)."""
+    for q in range(ks.shape[0]):
+        _grade_piece(s, h, off[ks[q]], off[ks[q] + 1], alpha, h_min, out)
+
+
+@jit(inline="always")
+def _grade_piece(s, h, a, b, alpha, h_min, out):
+    run = np.inf
+    for i in range(a, b):
+        run = min(run, max(h[i], h_min) - alpha * s[i])
+        out[i] = run + alpha * s[i]
+    run = np.inf
+    for i in range(b - 1, a - 1, -1):
+        run = min(run, max(h[i], h_min) + alpha * s[i])
+        back = run - alpha * s[i]
+        if back < out[i]:
+            out[i] = back
 
 
 @jit
@@ -41,8 +51,15 @@ def match_vertices(s, graded, off, v0, v1, length, closed, alpha, h_min, hv, out
     """The size at each vertex, the smallest its edges ask for there (their graded end values, and the
     length of an open edge, at least ``h_min``), into ``hv`` (``inf`` where no edge ends); then each edge
     capped by the cones ``hv[v0] + alpha s`` and ``hv[v1] + alpha (length - s)`` from its ends."""
-    n = off.shape[0] - 1
-    for k in range(n):
+    vertex_sizes(graded, off, v0, v1, length, closed, h_min, hv)
+    for k in range(off.shape[0] - 1):
+        _cap_piece(s, graded, off, k, v0, v1, length, alpha, hv, out)
+
+
+@jit
+def vertex_sizes(graded, off, v0, v1, length, closed, h_min, hv):
+    """The first half of :func:`match_vertices`: the size at each vertex into ``hv`` (pre-set to ``inf``)."""
+    for k in range(off.shape[0] - 1):
         a = off[k]
         b = off[k + 1]
         ends = (v0[k], v1[k])
@@ -53,14 +70,31 @@ def match_vertices(s, graded, off, v0, v1, length, closed, alpha, h_min, hv, out
                 hv[v] = min(hv[v], values[m])
                 if not closed[k]:
                     hv[v] = min(hv[v], max(length[k], h_min))
-    for k in range(n):
-        for i in range(off[k], off[k + 1]):
-            x = graded[i]
-            if v0[k] >= 0:
-                x = min(x, hv[v0[k]] + alpha * s[i])
-            if v1[k] >= 0:
-                x = min(x, hv[v1[k]] + alpha * (length[k] - s[i]))
-            out[i] = x
+
+
+@jit
+def cap_edges_at(s, graded, off, ks, v0, v1, length, alpha, hv, out, moved):
+    """The second half of :func:`match_vertices` for the edges ``ks`` only: each capped by the cones from its
+    ends; ``moved[q]`` whether edge ``ks[q]`` came out lower than before somewhere (by a relative 1e-3)."""
+    for q in range(ks.shape[0]):
+        moved[q] = _cap_piece(s, graded, off, ks[q], v0, v1, length, alpha, hv, out)
+
+
+@jit(inline="always")
+def _cap_piece(s, graded, off, k, v0, v1, length, alpha, hv, out):
+    """Edge ``k`` capped by the cones from its ends into ``out``; whether it came out lower than ``out`` held
+    somewhere (by a relative 1e-3)."""
+    low = False
+    for i in range(off[k], off[k + 1]):
+        x = graded[i]
+        if v0[k] >= 0:
+            x = min(x, hv[v0[k]] + alpha * s[i])
+        if v1[k] >= 0:
+            x = min(x, hv[v1[k]] + alpha * (length[k] - s[i]))
+        if x < out[i] * (1.0 - 1e-3):
+            low = True
+        out[i] = x
+    return low
 
 
 @jit

@@ -416,9 +416,7 @@ def mesh(
                 changed.add(e)
         if not changed:
             break
-        before = sampling.sizes.copy()
-        sampling.finish(vertex_of)
-        moved = sampling.edges_where(sampling.sizes < before * (1.0 - 1e-3))
+        moved = sampling.refinish(vertex_of, changed)
         dirty = {f for e in moved for f in maps.edge_faces[e] if f in loops}
         if not dirty:
             break
