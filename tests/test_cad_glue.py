@@ -310,3 +310,21 @@ def test_finishing_again_after_a_few_limits_is_finishing_afresh(seed):
         assert got == want and want
         vertices_moved += a.vertex_size != sizes_at_vertices
     assert vertices_moved  # the edges ending at a vertex whose size changed were recomputed too
+
+
+def test_the_pass_across_all_faces_at_once_is_the_pass_face_by_face():
+    from delvor.cad.faces import CrossFace, cross_face_limits
+
+    opts = SizingOptions.make(2.0)
+    geoms, vertex_of, loops, targets = _pipeline(_plate_with_holes(), opts)
+    sampling = EdgeSampling(geoms, targets, opts)
+    apply_feature_limits(loops, geoms, sampling, vertex_of, opts, targets)
+    sampling.finish(vertex_of)
+    cross = CrossFace(loops, sampling)
+    for faces in (list(range(len(loops))), [3, 0], []):
+        got = cross.limits(faces, sampling, opts)
+        want = [(f, e, lim) for f in faces for e, lim in cross_face_limits(loops[f], sampling, opts, {}).items()]
+        assert [(f, e) for f, e, _ in got] == [(f, e) for f, e, _ in want]
+        assert all(np.array_equal(a[2], b[2]) for a, b in zip(got, want))
+        if len(faces) == len(loops):
+            assert len(got) >= 2  # the walls beside the holes lower the plate's long edges

@@ -346,44 +346,52 @@ def half_size_sources(s, h, off):
     start = np.zeros(n_e + 1, dtype=np.int64)
     total = np.empty(n_e)
     count = np.empty(n_e, dtype=np.int64)
-    # the integral's piece over each grid interval (to i), each 2 / h once: the walk below adds the same
-    # pieces in the same order
+    # the integral's piece over each grid interval (to i), each 2 / h once: the walk adds the same pieces in
+    # the same order
     piece = np.empty(s.shape[0])
     for k in range(n_e):
-        t = 0.0
-        if off[k + 1] > off[k]:
-            g0 = 2.0 / h[off[k]]
-            for i in range(off[k] + 1, off[k + 1]):
-                g1 = 2.0 / h[i]
-                piece[i] = 0.5 * (g1 + g0) * (s[i] - s[i - 1])
-                t += piece[i]
-                g0 = g1
-        total[k] = t
-        count[k] = max(int(math.ceil(t * (1.0 - 1e-9))), 1)
+        total[k], count[k] = _half_size_count(s, h, off[k], off[k + 1], piece)
         start[k + 1] = start[k] + count[k] + 1
     qs = np.empty(start[n_e])
     qh = np.empty(start[n_e])
     for k in range(n_e):
-        a = off[k]
-        b = off[k + 1]
-        c = start[k]
-        n = count[k]
-        qs[c], qh[c] = s[a], h[a]
-        i = a + 1
-        lo = 0.0  # the integral up to grid point i - 1
-        hi = piece[a + 1] if n > 1 else 0.0
-        for q in range(1, n):
-            target = total[k] * q / n
-            while hi < target and i < b - 1:
-                i += 1
-                lo = hi
-                hi = lo + piece[i]
-            f = (target - lo) / (hi - lo) if hi > lo else 0.0
-            f = min(max(f, 0.0), 1.0)
-            qs[c + q] = s[i - 1] + f * (s[i] - s[i - 1])
-            qh[c + q] = h[i - 1] + f * (h[i] - h[i - 1])
-        qs[c + n], qh[c + n] = s[b - 1], h[b - 1]
+        _half_size_walk(s, h, off[k], off[k + 1], piece, total[k], count[k], qs, qh, start[k])
     return start, qs, qh
+
+
+@jit(inline="always")
+def _half_size_count(s, h, a, b, piece):
+    """The integral of 2 / h over the grid ``[a, b)`` (its pieces into ``piece``) and the count of segments
+    of half the size, ``max(ceil(integral), 1)``."""
+    t = 0.0
+    if b > a:
+        g0 = 2.0 / h[a]
+        for i in range(a + 1, b):
+            g1 = 2.0 / h[i]
+            piece[i] = 0.5 * (g1 + g0) * (s[i] - s[i - 1])
+            t += piece[i]
+            g0 = g1
+    return t, max(int(math.ceil(t * (1.0 - 1e-9))), 1)
+
+
+@jit(inline="always")
+def _half_size_walk(s, h, a, b, piece, total, n, qs, qh, c):
+    """The ``n + 1`` points at equal steps of the integral along ``[a, b)`` into ``qs[c:]``, ``qh[c:]``."""
+    qs[c], qh[c] = s[a], h[a]
+    i = a + 1
+    lo = 0.0  # the integral up to grid point i - 1
+    hi = piece[a + 1] if n > 1 else 0.0
+    for q in range(1, n):
+        target = total * q / n
+        while hi < target and i < b - 1:
+            i += 1
+            lo = hi
+            hi = lo + piece[i]
+        f = (target - lo) / (hi - lo) if hi > lo else 0.0
+        f = min(max(f, 0.0), 1.0)
+        qs[c + q] = s[i - 1] + f * (s[i] - s[i - 1])
+        qh[c + q] = h[i - 1] + f * (h[i] - h[i - 1])
+    qs[c + n], qh[c + n] = s[b - 1], h[b - 1]
 
 
 @jit
@@ -725,6 +733,97 @@ def cross_face_pass(grid, index, sizes, off, gs, g2d, goff, alpha, h_min):
             if env[i] < qh[i] * (1.0 - 1e-3):
                 lowered[k] = True
     return start, qs, env, lowered
+
+
+@jit(allocates=True)
+def cross_face_all(faces, fp_off, slots, s, sizes, off, gs, g2d, goff, alpha, h_min):
+    """:func:`cross_face_pass` of the faces ``faces`` at once. Face ``f`` has the (face, edge) pairs
+    ``[fp_off[f], fp_off[f + 1])``, pair ``p`` the edge of fine-grid slot ``slots[p]`` (``s``, ``sizes``,
+    pieces ``off``) and the chords ``[goff[p], goff[p + 1])`` of ``gs`` / ``g2d`` in its face's frame. Each
+    edge's half-size sources are placed once, for all its faces. Returns, per pair, whether it is lowered
+    and where its sources' arc lengths and limits lie in the two flat arrays returned with them (empty
+    for the faces whose sizes are all within the margin of each other): what :func:`cross_face_pass`
+    gives face by face, with the same operations."""
+    n_slots = off.shape[0] - 1
+    need = np.zeros(n_slots, dtype=np.bool_)
+    for q in range(faces.shape[0]):
+        for p in range(fp_off[faces[q]], fp_off[faces[q] + 1]):
+            need[slots[p]] = True
+    # each edge needed: its smallest and largest size, its sources every half size
+    lo_e = np.full(n_slots, np.inf)
+    hi_e = np.full(n_slots, -np.inf)
+    total = np.zeros(n_slots)
+    count = np.zeros(n_slots, dtype=np.int64)
+    sstart = np.zeros(n_slots + 1, dtype=np.int64)
+    piece = np.empty(s.shape[0])
+    for k in range(n_slots):
+        m = 0
+        if need[k]:
+            for i in range(off[k], off[k + 1]):
+                lo_e[k] = min(lo_e[k], sizes[i])
+                hi_e[k] = max(hi_e[k], sizes[i])
+            total[k], count[k] = _half_size_count(s, sizes, off[k], off[k + 1], piece)
+            m = count[k] + 1
+        sstart[k + 1] = sstart[k] + m
+    qs_e = np.empty(sstart[n_slots])
+    qh_e = np.empty(sstart[n_slots])
+    for k in range(n_slots):
+        if need[k]:
+            _half_size_walk(s, sizes, off[k], off[k + 1], piece, total[k], count[k], qs_e, qh_e, sstart[k])
+    # the faces whose sizes differ, and where their pairs' sources go
+    n_pairs = fp_off[fp_off.shape[0] - 1]
+    pa = np.zeros(n_pairs, dtype=np.int64)
+    pb = np.zeros(n_pairs, dtype=np.int64)
+    lowered = np.zeros(n_pairs, dtype=np.bool_)
+    keep = np.zeros(faces.shape[0], dtype=np.bool_)
+    used = 0
+    for q in range(faces.shape[0]):
+        f = faces[q]
+        lo = np.inf
+        hi = -np.inf
+        n = 0
+        for p in range(fp_off[f], fp_off[f + 1]):
+            k = slots[p]
+            lo = min(lo, lo_e[k])
+            hi = max(hi, hi_e[k])
+            n += off[k + 1] - off[k]
+        if n == 0 or lo >= hi * (1.0 - 1e-3):
+            continue
+        keep[q] = True
+        for p in range(fp_off[f], fp_off[f + 1]):
+            pa[p] = used
+            used += count[slots[p]] + 1
+            pb[p] = used
+    qs_out = np.empty(used)
+    env_out = np.empty(used)
+    for q in range(faces.shape[0]):
+        if not keep[q]:
+            continue
+        f = faces[q]
+        p0 = fp_off[f]
+        p1 = fp_off[f + 1]
+        base = pa[p0]
+        m = pb[p1 - 1] - base
+        start = np.empty(p1 - p0 + 1, dtype=np.int64)
+        qh = np.empty(m)
+        for p in range(p0, p1):
+            k = slots[p]
+            start[p - p0] = pa[p] - base
+            for j in range(pb[p] - pa[p]):
+                qs_out[pa[p] + j] = qs_e[sstart[k] + j]
+                qh[pa[p] - base + j] = qh_e[sstart[k] + j]
+        start[p1 - p0] = m
+        qs = qs_out[base : base + m]
+        qxy = np.empty((m, 2))
+        interp_pieces(qs, start, gs, g2d, goff[p0 : p1 + 1], qxy)
+        env = cone_envelope(qxy[:, 0].copy(), qxy[:, 1].copy(), qh, alpha)
+        for p in range(p0, p1):
+            for i in range(start[p - p0], start[p - p0 + 1]):
+                env[i] = max(env[i], h_min)
+                if env[i] < qh[i] * (1.0 - 1e-3):
+                    lowered[p] = True
+                env_out[base + i] = env[i]
+    return lowered, pa, pb, qs_out, env_out
 
 
 @jit

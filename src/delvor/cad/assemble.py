@@ -34,11 +34,10 @@ from ..triangulate import MAX_POINTS, check_options
 from . import _sizing, occ
 from .edges import EdgeSampling, SizingOptions, edge_geometry
 from .faces import (
+    CrossFace,
     apply_feature_limits,
-    cross_face_limits,
     face_loops,
     loop_nodes,
-    prepare_cross_face,
     signed_area,
     where,
 )
@@ -405,15 +404,14 @@ def mesh(
     sampling.finish(vertex_of)
     # grade the boundary sizes across each face too (and so from face to face over shared edges)
     passes = 0
-    caches: dict[int, dict] = {f: {} for f in loops}
-    prepare_cross_face(list(loops.values()), sampling, list(caches.values()))
+    cross = CrossFace(list(loops.values()), sampling)
+    position = {f: k for k, f in enumerate(loops)}
     dirty = set(loops)  # faces whose boundary sizes may have changed
     for passes in range(1, 6):  # noqa: B007 - the count is reported in info
         changed: set[int] = set()
-        for f in sorted(dirty):
-            for e, lim in cross_face_limits(loops[f], sampling, opts, caches[f]).items():
-                sampling.limit(e, lim)
-                changed.add(e)
+        for _, e, lim in cross.limits([position[f] for f in sorted(dirty)], sampling, opts):
+            sampling.limit(e, lim)
+            changed.add(e)
         if not changed:
             break
         moved = sampling.refinish(vertex_of, changed)

@@ -26,6 +26,7 @@ __all__ = [
     "face_loops",
     "feature_limits",
     "apply_feature_limits",
+    "CrossFace",
     "cross_face_limits",
     "prepare_cross_face",
     "loop_nodes",
@@ -319,7 +320,9 @@ def cross_face_limits(fl: FaceLoops, sampling, opts: SizingOptions, cache: dict)
     ``h(p) <= h(q) + alpha |p - q|`` for boundary points p, q of the face (a long edge near a refined hole
     gets the hole's grading, as the face's interior will). Returns ``{edge id: limit on the edge's grid}``
     where the limit is lower than the current size somewhere. ``cache`` keeps the face's 2D grid points
-    between calls (:func:`prepare_cross_face` fills it, for many faces at once)."""
+    between calls (:func:`prepare_cross_face` fills it, for many faces at once). :class:`CrossFace` gives
+    the same for many faces in one compiled call (what :func:`delvor.mesh` runs); this is its face-by-face
+    form."""
     if cache.get("edges") is None:
         prepare_cross_face([fl], sampling, [cache])
     edges = cache["edges"]
@@ -366,3 +369,46 @@ def prepare_cross_face(face_loops: list[FaceLoops], sampling, caches: list[dict]
         cache["off"] = off[k : k1 + 1] - a
         cache["chords"] = (gs_all[ga:gb], fl.frame.to_2d(gxyz_all[ga:gb]), goff[k : k1 + 1] - ga)
         k = k1
+
+
+class CrossFace:
+    """:func:`cross_face_limits` of many faces at once, in one compiled call a pass
+    (:func:`delvor.cad._sizing.cross_face_all`): each edge's sources are placed once for the faces on both
+    sides of it, and the faces' chords are projected once, here. The same limits as face by face."""
+
+    def __init__(self, face_loops: list[FaceLoops], sampling) -> None:
+        self.edges = [sorted({e for lp in fl.loops for e, _ in lp}) for fl in face_loops]
+        flat = [e for edges in self.edges for e in edges]
+        self.flat = flat
+        self.fp_off = np.zeros(len(face_loops) + 1, dtype=np.int64)
+        np.cumsum([len(edges) for edges in self.edges], out=self.fp_off[1:])
+        self.slots = np.array([sampling.slot[e] for e in flat], dtype=np.int64).reshape(-1)
+        self.pair_face = np.repeat(np.arange(len(face_loops)), np.diff(self.fp_off))
+        gi, self.goff = sampling.pieces(flat, geometric=True)
+        self.gs = sampling.gs[gi]
+        gxyz = sampling.gxyz[gi]
+        self.g2d = np.empty((len(gi), 2))
+        bounds = self.goff.tolist()
+        for k, fl in enumerate(face_loops):
+            a, b = bounds[self.fp_off[k]], bounds[self.fp_off[k + 1]]
+            if b > a:
+                self.g2d[a:b] = fl.frame.to_2d(gxyz[a:b])  # projected face by face, as prepare_cross_face does
+
+    def limits(self, faces: list[int], sampling, opts: SizingOptions) -> list[tuple[int, int, np.ndarray]]:
+        """``(face, edge, limit on the edge's grid)`` for the faces ``faces`` (their positions in the list
+        given), each edge where the limit is lower than the current size somewhere, face by face in the
+        order of ``faces``."""
+        if not faces:
+            return []
+        lowered, pa, pb, qs, env = _sizing.cross_face_all(
+            np.array(faces, dtype=np.int64), self.fp_off, self.slots, sampling.s, sampling.sizes, sampling.off,
+            self.gs, self.g2d, self.goff, opts.alpha, opts.min_size,
+        )
+        rank = {f: i for i, f in enumerate(faces)}
+        hits = sorted(np.flatnonzero(lowered).tolist(), key=lambda p: (rank[int(self.pair_face[p])], p))
+        out = []
+        for p in hits:
+            e = self.flat[p]
+            a, b = int(pa[p]), int(pb[p])
+            out.append((int(self.pair_face[p]), e, np.interp(sampling.grid[e], qs[a:b], env[a:b])))
+        return out
