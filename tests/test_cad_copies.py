@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from delvor import Mesh2D, TooManyPoints
-from delvor.cad.copies import TOLERANCE, find_copies, translated
+from delvor.cad.copies import TOLERANCE, doubled_areas, find_copies, translated
 from delvor.cad.parallel import FaceTask, mesh_face_task, run_faces
 
 
@@ -223,3 +223,12 @@ def test_larger_faces_beside_smaller_ones_here_each_in_its_place_with_its_error(
     # one thread: every face here, none beside
     serial = list(parallel.run_faces([replace(t, kernel_options={"threads": 1}) for t in tasks], copies=False))
     assert not any(m is not None and m.info.get("side_by_side") for m, _ in serial)
+
+
+def test_doubled_areas_are_the_numpy_expression():
+    rng = np.random.default_rng(5)
+    p = rng.normal(size=(50, 2)) * 1e3
+    tri = rng.integers(0, 50, size=(400, 3))
+    c = p[tri]
+    want = (c[:, 1, 0] - c[:, 0, 0]) * (c[:, 2, 1] - c[:, 0, 1]) - (c[:, 1, 1] - c[:, 0, 1]) * (c[:, 2, 0] - c[:, 0, 0])
+    assert np.array_equal(doubled_areas(p, tri), want)

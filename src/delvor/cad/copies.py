@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..kernel._jit import jit
+
 __all__ = ["TOLERANCE", "doubled_areas", "find_copies", "translated"]
 
 #: largest offset of a boundary node from its translated counterpart, as a fraction of the face's smallest
@@ -83,11 +85,35 @@ def find_copies(tasks) -> list[int]:
 
 
 def doubled_areas(p: np.ndarray, tri: np.ndarray) -> np.ndarray:
-    """Twice the signed area of each triangle ``tri`` of the points ``p``."""
-    c = p[tri]  # (n, 3, 2)
-    return (c[:, 1, 0] - c[:, 0, 0]) * (c[:, 2, 1] - c[:, 0, 1]) - (c[:, 1, 1] - c[:, 0, 1]) * (
-        c[:, 2, 0] - c[:, 0, 0]
-    )
+    """Twice the signed area of each triangle ``tri`` of the points ``p``:
+    ``(b - a).x (c - a).y - (b - a).y (c - a).x`` (in one compiled loop)."""
+    out = np.empty(len(tri))
+    _doubled_areas(p, tri, out)
+    return out
+
+
+@jit(inline="always")
+def _doubled_area(p, tri, t):
+    a = tri[t, 0]
+    b = tri[t, 1]
+    c = tri[t, 2]
+    return (p[b, 0] - p[a, 0]) * (p[c, 1] - p[a, 1]) - (p[b, 1] - p[a, 1]) * (p[c, 0] - p[a, 0])
+
+
+@jit
+def _doubled_areas(p, tri, out):
+    for t in range(tri.shape[0]):
+        out[t] = _doubled_area(p, tri, t)
+
+
+@jit
+def _keeps_areas(p, tri, areas, margin):
+    """Whether every triangle's doubled area (:func:`doubled_areas`) is above ``margin`` times its
+    ``areas``; stops at the first that is not."""
+    for t in range(tri.shape[0]):
+        if not _doubled_area(p, tri, t) > margin * areas[t]:
+            return False
+    return True
 
 
 def translated(mesh, src, dst, areas: np.ndarray | None = None):
@@ -109,7 +135,7 @@ def translated(mesh, src, dst, areas: np.ndarray | None = None):
     tri = mesh.triangles
     if areas is None:
         areas = doubled_areas(mesh.points, tri)
-    if len(tri) and not bool((doubled_areas(points, tri) > _AREA_MARGIN * areas).all()):
+    if len(tri) and not _keeps_areas(points, tri, areas, _AREA_MARGIN):
         return None
     info = dict(mesh.info)
     info["copy_of"] = int(src.index)
