@@ -187,8 +187,8 @@ def test_faces_side_by_side_give_each_its_own_mesh_and_an_unexpected_error_stops
     for (m, exc), ref in zip(side, alone):
         assert exc is None
         assert np.array_equal(m.points, ref.points) and np.array_equal(m.triangles, ref.triangles)
-    if parallel.usable_cpus() >= 2:  # the thread beside takes the first of them (equal costs: task order)
-        assert side[0][0].info.get("side_by_side")
+    if parallel.usable_cpus() >= 2:  # the thread beside takes some (this one those it has not started)
+        assert any(m.info.get("side_by_side") for m, _ in side)
     # an option triangulate does not take: a TypeError, not a MeshError, comes out of the worker and stops
     bad = [replace(t, kernel_options={"no_such_option": 1}) for t in tasks]
     with pytest.raises(TypeError, match="no_such_option"):
@@ -218,8 +218,8 @@ def test_larger_faces_beside_smaller_ones_here_each_in_its_place_with_its_error(
         assert exc is None
         assert np.array_equal(m.points, ref.points) and np.array_equal(m.triangles, ref.triangles)
         assert not (tasks[k].cost < parallel._SIDE_MIN_COST and m.info.get("side_by_side"))
-    if parallel.usable_cpus() >= 2:  # the first of the larger ones (equal costs: task order) goes beside
-        assert out[1][0].info.get("side_by_side")
+    if parallel.usable_cpus() >= 2:  # the thread beside takes some of the larger ones
+        assert any(out[k][0].info.get("side_by_side") for k in (1, 4))
     # one thread: every face here, none beside
     serial = list(parallel.run_faces([replace(t, kernel_options={"threads": 1}) for t in tasks], copies=False))
     assert not any(m is not None and m.info.get("side_by_side") for m, _ in serial)
