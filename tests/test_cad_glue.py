@@ -271,7 +271,8 @@ def test_the_nodes_of_all_edges_at_once_are_place_nodes_of_each(seed):
     n_min = np.array([1, 3] * 6, dtype=np.int64)
     start, nodes = _sizing.place_pieces(s, h, off, n_min)
     for k in range(len(s_each)):
-        assert np.array_equal(nodes[start[k] : start[k + 1]], place_nodes(s_each[k], h_each[k], int(n_min[k])))
+        want = place_nodes(s_each[k], h_each[k], int(n_min[k]))
+        assert np.array_equal(nodes[start[k] : start[k + 1]], want)
     # every half size: the nodes place_nodes gives for h / 2 (to rounding: the walk interpolates on its own)
     begin, qs, qh = python_callable(_sizing.half_size_sources)(s, h, off)
     for k in range(len(s_each)):
@@ -312,8 +313,32 @@ def test_finishing_again_after_a_few_limits_is_finishing_afresh(seed):
     assert vertices_moved  # the edges ending at a vertex whose size changed were recomputed too
 
 
+def _cross_face_one(fl, sampling, opts):
+    """One face's pass across it, face by face from the compiled pieces: its edges' sizes, the sources
+    every half size, put on the edges' chords in its frame, the exact cone envelope there at least the
+    smallest size; ``{edge: limit on its grid}`` where that is lower than the size by more than 1e-3."""
+    from delvor.kernel._jit import python_callable
+
+    edges = sorted({e for lp in fl.loops for e, _ in lp})
+    index, off = sampling.pieces(edges)
+    h = sampling.sizes[index]
+    if not len(h) or h.min() >= h.max() * (1.0 - 1e-3):
+        return {}
+    start, qs, qh = python_callable(_sizing.half_size_sources)(sampling.s[index], h, off)
+    gi, goff = sampling.pieces(edges, geometric=True)
+    qxy = np.empty((len(qs), 2))
+    _sizing.interp_pieces(qs, start, sampling.gs[gi], fl.frame.to_2d(sampling.gxyz[gi]), goff, qxy)
+    env = np.maximum(_sizing.cone_envelope(qxy[:, 0].copy(), qxy[:, 1].copy(), qh, opts.alpha), opts.min_size)
+    out = {}
+    for k, e in enumerate(edges):
+        a, b = start[k], start[k + 1]
+        if (env[a:b] < qh[a:b] * (1.0 - 1e-3)).any():
+            out[e] = np.interp(sampling.grid[e], qs[a:b], env[a:b])
+    return out
+
+
 def test_the_pass_across_all_faces_at_once_is_the_pass_face_by_face():
-    from delvor.cad.faces import CrossFace, cross_face_limits
+    from delvor.cad.faces import CrossFace
 
     opts = SizingOptions.make(2.0)
     geoms, vertex_of, loops, targets = _pipeline(_plate_with_holes(), opts)
@@ -323,7 +348,7 @@ def test_the_pass_across_all_faces_at_once_is_the_pass_face_by_face():
     cross = CrossFace(loops, sampling)
     for faces in (list(range(len(loops))), [3, 0], []):
         got = cross.limits(faces, sampling, opts)
-        want = [(f, e, lim) for f in faces for e, lim in cross_face_limits(loops[f], sampling, opts, {}).items()]
+        want = [(f, e, lim) for f in faces for e, lim in _cross_face_one(loops[f], sampling, opts).items()]
         assert [(f, e) for f, e, _ in got] == [(f, e) for f, e, _ in want]
         assert all(np.array_equal(a[2], b[2]) for a, b in zip(got, want))
         if len(faces) == len(loops):

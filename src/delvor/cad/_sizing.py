@@ -341,7 +341,8 @@ def half_size_sources(s, h, off):
     """Points every half of the size along each edge ``[a, b)`` of ``off`` (arc lengths ``s`` and sizes
     ``h`` on its grid): the nodes :func:`delvor.cad.edges.place_nodes` would place for ``h / 2``, found in
     one walk along the grid. Returns their offsets per edge, their arc lengths and their sizes (linear
-    along the grid)."""
+    along the grid). The sources of :func:`cross_face_all`, edge by edge (it places them with the same two
+    helpers)."""
     n_e = off.shape[0] - 1
     start = np.zeros(n_e + 1, dtype=np.int64)
     total = np.empty(n_e)
@@ -703,47 +704,15 @@ def feature_apply(p, s, off, face_off, rev, loop, edge, verts, slot, reach, feat
 
 
 @jit(allocates=True)
-def cross_face_pass(grid, index, sizes, off, gs, g2d, goff, alpha, h_min):
-    """One face of :func:`delvor.cad.faces.cross_face_limits` with the same operations: its boundary sizes
-    ``sizes[index]`` on its edges' fine grids (``grid``, pieces ``off``); unless they are all within the
-    margin of each other, sources every half size (:func:`half_size_sources`), placed on the chords of the
-    edges' geometric grids (``gs``, 2D points ``g2d``, pieces ``goff``; np.interp's rule), the exact cone
-    envelope there (:func:`cone_envelope`) at least ``h_min``. Returns the sources' offsets per edge, their
-    arc lengths, the limits there and whether each edge is lowered by more than the margin (all empty when
-    nothing can be)."""
-    n = index.shape[0]
-    h = np.empty(n)
-    lo = np.inf
-    hi = -np.inf
-    for i in range(n):
-        h[i] = sizes[index[i]]
-        lo = min(lo, h[i])
-        hi = max(hi, h[i])
-    n_e = off.shape[0] - 1
-    if n == 0 or lo >= hi * (1.0 - 1e-3):
-        return np.zeros(1, dtype=np.int64), np.empty(0), np.empty(0), np.zeros(0, dtype=np.bool_)
-    start, qs, qh = half_size_sources(grid, h, off)
-    qxy = np.empty((qs.shape[0], 2))
-    interp_pieces(qs, start, gs, g2d, goff, qxy)
-    env = cone_envelope(qxy[:, 0].copy(), qxy[:, 1].copy(), qh, alpha)
-    lowered = np.zeros(n_e, dtype=np.bool_)
-    for k in range(n_e):
-        for i in range(start[k], start[k + 1]):
-            env[i] = max(env[i], h_min)
-            if env[i] < qh[i] * (1.0 - 1e-3):
-                lowered[k] = True
-    return start, qs, env, lowered
-
-
-@jit(allocates=True)
 def cross_face_all(faces, fp_off, slots, s, sizes, off, gs, g2d, goff, alpha, h_min):
-    """:func:`cross_face_pass` of the faces ``faces`` at once. Face ``f`` has the (face, edge) pairs
-    ``[fp_off[f], fp_off[f + 1])``, pair ``p`` the edge of fine-grid slot ``slots[p]`` (``s``, ``sizes``,
-    pieces ``off``) and the chords ``[goff[p], goff[p + 1])`` of ``gs`` / ``g2d`` in its face's frame. Each
-    edge's half-size sources are placed once, for all its faces. Returns, per pair, whether it is lowered
-    and where its sources' arc lengths and limits lie in the two flat arrays returned with them (empty
-    for the faces whose sizes are all within the margin of each other): what :func:`cross_face_pass`
-    gives face by face, with the same operations."""
+    """The pass across faces of :class:`delvor.cad.faces.CrossFace` for the faces ``faces``. Face ``f`` has
+    the (face, edge) pairs ``[fp_off[f], fp_off[f + 1])``, pair ``p`` the edge of fine-grid slot ``slots[p]``
+    (``s``, ``sizes``, pieces ``off``) and the chords ``[goff[p], goff[p + 1])`` of ``gs`` / ``g2d`` in its
+    face's frame. Unless a face's sizes are all within the margin of each other: sources every half size
+    along its edges (:func:`half_size_sources`, placed once per edge for all its faces), put on the chords
+    (np.interp's rule), the exact cone envelope there (:func:`cone_envelope`) at least ``h_min``, and an
+    edge is lowered where that is below its size by more than the margin. Returns, per pair, whether it is
+    lowered and where its sources' arc lengths and limits lie in the two flat arrays returned with them."""
     n_slots = off.shape[0] - 1
     need = np.zeros(n_slots, dtype=np.bool_)
     for q in range(faces.shape[0]):

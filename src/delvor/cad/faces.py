@@ -27,8 +27,6 @@ __all__ = [
     "feature_limits",
     "apply_feature_limits",
     "CrossFace",
-    "cross_face_limits",
-    "prepare_cross_face",
     "loop_nodes",
     "signed_area",
     "where",
@@ -315,66 +313,14 @@ def apply_feature_limits(
     )
 
 
-def cross_face_limits(fl: FaceLoops, sampling, opts: SizingOptions, cache: dict) -> dict[int, np.ndarray]:
-    """Size limits on the edges of one face from the sizes elsewhere on its boundary, across the face:
-    ``h(p) <= h(q) + alpha |p - q|`` for boundary points p, q of the face (a long edge near a refined hole
-    gets the hole's grading, as the face's interior will). Returns ``{edge id: limit on the edge's grid}``
-    where the limit is lower than the current size somewhere. ``cache`` keeps the face's 2D grid points
-    between calls (:func:`prepare_cross_face` fills it, for many faces at once). :class:`CrossFace` gives
-    the same for many faces in one compiled call (what :func:`delvor.mesh` runs); this is its face-by-face
-    form."""
-    if cache.get("edges") is None:
-        prepare_cross_face([fl], sampling, [cache])
-    edges = cache["edges"]
-    if not edges:
-        return {}
-    gs, g2d, goff = cache["chords"]
-    # sources and probes every half size (the cones change by at most alpha / 2 of the size in between:
-    # the limits come out as with every quarter, in half the time), on the chords of the edges'
-    # geometric grids; the exact envelope there, in one compiled call
-    start, qs, lim_all, lowered = _sizing.cross_face_pass(
-        cache["grid"], cache["index"], sampling.sizes, cache["off"], gs, g2d, goff, opts.alpha, opts.min_size
-    )
-    out = {}
-    if not lowered.any():
-        return out
-    for k in np.flatnonzero(lowered).tolist():
-        a, b = start[k], start[k + 1]
-        out[edges[k]] = np.interp(sampling.grid[edges[k]], qs[a:b], lim_all[a:b])
-    return out
-
-
-def prepare_cross_face(face_loops: list[FaceLoops], sampling, caches: list[dict]) -> None:
-    """Fill the cache of :func:`cross_face_limits` for each face: its distinct edges (sorted), the flat
-    indices and pieces of their fine grids, and the chords of their geometric grids in the face's frame
-    (gathered for all faces at once, projected face by face)."""
-    per_face = [sorted({e for lp in fl.loops for e, _ in lp}) for fl in face_loops]
-    flat = [e for edges in per_face for e in edges]
-    index, off = sampling.pieces(flat)
-    gi, goff = sampling.pieces(flat, geometric=True)
-    gs_all, gxyz_all = sampling.gs[gi], sampling.gxyz[gi]
-    grid_all = sampling.s[index]
-    off_l, goff_l = off.tolist(), goff.tolist()
-    k = 0
-    for fl, edges, cache in zip(face_loops, per_face, caches):
-        cache["edges"] = edges
-        if not edges:
-            continue
-        k1 = k + len(edges)
-        a, b = off_l[k], off_l[k1]
-        ga, gb = goff_l[k], goff_l[k1]
-        # views of the gathered arrays (contiguous slices, never written)
-        cache["index"] = index[a:b]
-        cache["grid"] = grid_all[a:b]
-        cache["off"] = off[k : k1 + 1] - a
-        cache["chords"] = (gs_all[ga:gb], fl.frame.to_2d(gxyz_all[ga:gb]), goff[k : k1 + 1] - ga)
-        k = k1
-
-
 class CrossFace:
-    """:func:`cross_face_limits` of many faces at once, in one compiled call a pass
-    (:func:`delvor.cad._sizing.cross_face_all`): each edge's sources are placed once for the faces on both
-    sides of it, and the faces' chords are projected once, here. The same limits as face by face."""
+    """Size limits on the edges of faces from the sizes elsewhere on their boundaries, across each face:
+    ``h(p) <= h(q) + alpha |p - q|`` for boundary points p, q of a face (a long edge near a refined hole
+    gets the hole's grading, as the face's interior will). Sources and probes every half size (the cones
+    change by at most alpha / 2 of the size in between: the limits come out as with every quarter, in half
+    the time), on the chords of the edges' geometric grids; the exact envelope there. One compiled call a
+    pass (:func:`delvor.cad._sizing.cross_face_all`): each edge's sources are placed once for the faces on
+    both sides of it; the faces' chords are projected once, here."""
 
     def __init__(self, face_loops: list[FaceLoops], sampling) -> None:
         self.edges = [sorted({e for lp in fl.loops for e, _ in lp}) for fl in face_loops]
@@ -392,7 +338,7 @@ class CrossFace:
         for k, fl in enumerate(face_loops):
             a, b = bounds[self.fp_off[k]], bounds[self.fp_off[k + 1]]
             if b > a:
-                self.g2d[a:b] = fl.frame.to_2d(gxyz[a:b])  # projected face by face, as prepare_cross_face does
+                self.g2d[a:b] = fl.frame.to_2d(gxyz[a:b])
 
     def limits(self, faces: list[int], sampling, opts: SizingOptions) -> list[tuple[int, int, np.ndarray]]:
         """``(face, edge, limit on the edge's grid)`` for the faces ``faces`` (their positions in the list
@@ -401,8 +347,8 @@ class CrossFace:
         if not faces:
             return []
         lowered, pa, pb, qs, env = _sizing.cross_face_all(
-            np.array(faces, dtype=np.int64), self.fp_off, self.slots, sampling.s, sampling.sizes, sampling.off,
-            self.gs, self.g2d, self.goff, opts.alpha, opts.min_size,
+            np.array(faces, dtype=np.int64), self.fp_off, self.slots, sampling.s, sampling.sizes,
+            sampling.off, self.gs, self.g2d, self.goff, opts.alpha, opts.min_size,
         )
         rank = {f: i for i, f in enumerate(faces)}
         hits = sorted(np.flatnonzero(lowered).tolist(), key=lambda p: (rank[int(self.pair_face[p])], p))
