@@ -306,7 +306,7 @@ def test_finishing_again_after_a_few_limits_is_finishing_afresh(seed):
         before = a.sizes.copy()
         a.finish(vertex_of)
         want = a.edges_where(a.sizes < before * (1.0 - 1e-3))
-        got = b.refinish(vertex_of, changed)
+        got = b.refinish(changed)
         assert np.array_equal(a.sizes, b.sizes) and a.vertex_size == b.vertex_size
         assert got == want and want
         vertices_moved += a.vertex_size != sizes_at_vertices

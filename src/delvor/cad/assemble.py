@@ -414,7 +414,7 @@ def mesh(
             changed.add(e)
         if not changed:
             break
-        moved = sampling.refinish(vertex_of, changed)
+        moved = sampling.refinish(changed)
         dirty = {f for e in moved for f in maps.edge_faces[e] if f in loops}
         if not dirty:
             break

@@ -354,20 +354,16 @@ class EdgeSampling:
         self._set_vertex_sizes(v0, v1, hv)
         return self.final
 
-    def refinish(self, vertex_merge: np.ndarray | None, changed) -> list[int]:
-        """:meth:`finish` again after :meth:`limit` lowered only the edges ``changed``, with the same
-        ``vertex_merge``: those edges graded again, every vertex size taken again from the graded ends, and
-        the sizes recomputed on the edges graded again and on those ending at a vertex whose size changed
-        (the others' are what a whole :meth:`finish` would give them: the same values from the same inputs).
+    def refinish(self, changed) -> list[int]:
+        """:meth:`finish` again, with the last one's vertex merge, after :meth:`limit` lowered only the edges
+        ``changed``: those edges graded again, every vertex size taken again from the graded ends, and the
+        sizes recomputed on the edges graded again and on those ending at a vertex whose size changed (the
+        others' are what a whole :meth:`finish` would give them: the same values from the same inputs).
         Returns the edges whose size came out lower somewhere by a relative 1e-3, in id order."""
         merge, graded, hv_old = self._finished
-        if merge is not vertex_merge:
-            before = self.sizes.copy()
-            self.finish(vertex_merge)
-            return self.edges_where(self.sizes < before * (1.0 - 1e-3))
         alpha = self.opts.alpha
         hmin = self.opts.min_size
-        v0, v1, closed = self._end_arrays(vertex_merge)
+        v0, v1, closed = self._end_arrays(merge)
         ks = np.array(sorted(self.slot[e] for e in changed), dtype=np.int64)
         _sizing.grade_edges_at(self.s, self.raw, self.off, ks, alpha, hmin, graded)
         hv = np.full(len(hv_old), np.inf)
@@ -380,7 +376,7 @@ class EdgeSampling:
         ks = np.flatnonzero(redo)
         moved = np.zeros(len(ks), dtype=np.bool_)
         _sizing.cap_edges_at(self.s, graded, self.off, ks, v0, v1, self.length, alpha, hv, self.sizes, moved)
-        self._finished = (vertex_merge, graded, hv)
+        self._finished = (merge, graded, hv)
         self._set_vertex_sizes(v0, v1, hv)
         return [self.edges[k] for k in ks[moved & (np.diff(self.off)[ks] > 0)].tolist()]
 
