@@ -62,8 +62,8 @@ _TASK_OVERHEAD = 400.0
 # the face tasks of one model go out in about this many batches (the largest faces alone, first)
 _BATCHES = 64
 # without an executor, faces of this many expected nodes (:func:`_work`) or more may go to threads beside the
-# calling one (:func:`_here_and_beside`); from the second figure on (where delvor.triangulate refines a domain in pieces on
-# several threads by itself) a face is meshed in the calling thread
+# calling one (:func:`_here_and_beside`); from the second figure on (where delvor.triangulate refines a domain
+# in pieces on several threads by itself) a face is meshed in the calling thread
 _SIDE_MIN_COST = 1200.0
 _SIDE_MAX_COST = float(_split.MIN_NODES)
 
@@ -381,14 +381,14 @@ def _wait_or_mesh(k: int, tasks: list[FaceTask], futures: dict, small: Iterator[
     thread has started it, then the other larger faces not started, the smallest first; then it waits."""
     fut = futures.pop(k)
     while not fut.done():
-        j = next((j for j in small if j > k and j not in done), None)
+        j = next((j for j in small if j > k), None)  # (the smaller faces before k are done: in task order)
         if j is not None:
             done[j] = _meshed_here(tasks[j])
             continue
         if fut.cancel():
             return _meshed_here(tasks[k])
-        waiting = [j for j in futures if j not in done]
-        j = next((j for j in reversed(waiting) if futures[j].cancel()), None)  # (largest first in the dict)
+        # the smallest first (the dict holds them largest first)
+        j = next((j for j in reversed(list(futures)) if futures[j].cancel()), None)
         if j is None:
             break
         del futures[j]
